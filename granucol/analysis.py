@@ -1,0 +1,182 @@
+"""Measurements of columns and deposits, and the report of a finished run.
+
+Deposit: the largest set of resting disks (speed |v| + |omega| r below ``REST_SPEED``,
+0.02 sqrt(g d)) connected through disk-disk gaps below ``CONTACT_GAP`` (0.05 d). Disks outside
+it are loose and disregarded: in this model (no rolling resistance) a disk that leaves the
+pile rolling on the flat floor never stops, and such rollers would otherwise be counted as
+deposit while they touch it. Its centre height H_f is the top
+(y + r) of the highest deposit disk whose centre lies within 1 d of the axis x = 0; its spread
+R_f is the mean of its left and right extents from x = 0 (outermost x -/+ r).
+Column height H0 (settled column): the median over 2 d wide bins across the column of the
+highest disk top in each bin.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .neighbors import cluster_labels, neighbor_list
+
+CONTACT_GAP = 0.05   # d: disks closer than this belong to the same deposit
+REST_SPEED = 0.02    # sqrt(g d): disks slower than this (|v| + |omega| r) are at rest
+CENTRE_HALF_WIDTH = 1.0  # d: centre height uses disks with |x| below this
+
+
+@dataclass
+class Deposit:
+    height: float          # H_f at the centre, d
+    spread: float          # R_f, mean of left and right extents, d
+    spread_left: float     # d
+    spread_right: float    # d
+    n_deposit: int         # disks in the deposit
+    n_loose: int           # disks outside it
+    kinetic_per_disk: float  # mean translational + rotational energy of deposit disks, m g d
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def deposit_mask(pos, radius, vel=None, omega=None) -> np.ndarray:
+    """Boolean [N]: the largest gap-connected cluster of resting disks (of all disks when
+    no velocities are given)."""
+    n = pos.shape[0]
+    resting = np.ones(n, bool)
+    if vel is not None:
+        resting = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(omega) * radius < REST_SPEED
+        if not resting.any():
+            return resting
+    idx = np.flatnonzero(resting)
+    if idx.size == 1:
+        return resting
+    _, _, _, pi, pj = neighbor_list(np.ascontiguousarray(pos[idx]), radius[idx], CONTACT_GAP)
+    labels = cluster_labels(pi, pj, idx.size)
+    counts = np.bincount(labels, minlength=idx.size)
+    mask = np.zeros(n, bool)
+    mask[idx[labels == int(np.argmax(counts))]] = True
+    return mask
+
+
+def measure_deposit(pos, radius, vel=None, omega=None, mass=None) -> Deposit:
+    """Height at the centre and spread of the deposit (lengths in d); with velocities, only
+    resting disks count (see the module docstring)."""
+    mask = deposit_mask(pos, radius, vel, omega)
+    if not mask.any():
+        return Deposit(math.nan, math.nan, math.nan, math.nan, 0, pos.shape[0], math.nan)
+    x, y, r = pos[mask, 0], pos[mask, 1], radius[mask]
+    near = np.abs(x) < CENTRE_HALF_WIDTH
+    if not near.any():   # no disk at the axis: take the disk nearest to it
+        near = np.abs(x) == np.abs(x).min()
+    height = float(np.max(y[near] + r[near]))
+    left = float(-(x - r).min())
+    right = float((x + r).max())
+    ke = 0.0
+    if vel is not None and mass is not None:
+        m = mass[mask]
+        ke = float(np.sum(0.5 * m * np.sum(vel[mask] ** 2, axis=1)
+                          + 0.25 * m * r ** 2 * omega[mask] ** 2) / mask.sum())
+    return Deposit(height=height, spread=0.5 * (left + right), spread_left=left,
+                   spread_right=right, n_deposit=int(mask.sum()), n_loose=int((~mask).sum()),
+                   kinetic_per_disk=ke)
+
+
+def column_height(pos, radius, half_width, bin_width=2.0) -> float:
+    """Settled column height H0 (d): median over bins of the highest disk top."""
+    top = pos[:, 1] + radius
+    nbins = max(int(2.0 * half_width / bin_width), 1)
+    b = np.clip(((pos[:, 0] + half_width) / (2.0 * half_width) * nbins).astype(int), 0, nbins - 1)
+    tops = np.full(nbins, np.nan)
+    for k in range(nbins):
+        sel = b == k
+        if sel.any():
+            tops[k] = top[sel].max()
+    return float(np.nanmedian(tops))
+
+
+def stripes(pos, height, n_stripes) -> np.ndarray:
+    """Tracer stripe index [N] (0 at the bottom) of horizontal bands of a settled column."""
+    return np.clip((pos[:, 1] / height * n_stripes).astype(np.int32), 0, n_stripes - 1)
+
+
+def report(run) -> dict:
+    """The analysis of a finished collapse run (a runfile.RunFile), as a plain dict."""
+    if run.stage != "collapse":
+        from .errors import GranucolError
+        raise GranucolError(f"{run.path}: a '{run.stage}' file, not a collapse run: run 'granucol collapse' on its config")
+    attrs = run.attrs
+    prm = run.parameters
+    state = run.state()
+    r0 = float(prm["half_width"])
+    dep = measure_deposit(state.pos, state.radius, state.vel, state.omega, state.mass)
+    en = run.energies()
+    e0 = float(attrs["initial_potential_energy"])
+    start = {k: float(v[0]) for k, v in en.items() if k != "time"}
+    final = {k: float(v[-1]) for k, v in en.items() if k != "time"}
+    totals = sum(en[k] for k in en if k != "time")
+    balance = np.abs(totals - totals[0]) / e0
+    ep, ek, er = final["potential_energy"] / e0, final["kinetic_energy"] / e0, final["rotational_energy"] / e0
+    diss_direct = (final["dissipated_hysteresis"] + final["dissipated_friction"]) / e0
+    ek_series = en["kinetic_energy"] / e0
+    peak = int(np.argmax(ek_series))
+    return {
+        "file": str(run.path),
+        "aspect_ratio": float(prm["aspect_ratio"]),
+        "n_particles": int(prm["n_particles"]),
+        "friction": float(prm["friction"]),
+        "restitution": float(prm["restitution"]),
+        "initial_height": float(prm["initial_height"]) / r0,
+        "final_height": dep.height / r0,
+        "final_spread": dep.spread / r0,
+        "runout": (dep.spread - r0) / r0,
+        "final_spread_left": dep.spread_left / r0,
+        "final_spread_right": dep.spread_right / r0,
+        "loose_particles": dep.n_loose,
+        "arrested": bool(attrs["arrested"]),
+        "arrest_time": float(attrs["arrest_time"]) if attrs["arrested"] else None,
+        "end_time": float(state.time),
+        "half_width": r0,
+        "energy": {
+            "potential": ep,
+            "kinetic": ek,
+            "rotational": er,
+            "elastic": final["elastic_energy"] / e0,
+            "dissipated": 1.0 - ep - ek,
+            "dissipated_direct": diss_direct,
+            "dissipated_hysteresis": final["dissipated_hysteresis"] / e0,
+            "dissipated_friction": final["dissipated_friction"] / e0,
+            "balance_error": float(balance[-1]),
+            "balance_error_max": float(balance.max()),
+            "initial_elastic": start["elastic_energy"] / e0,
+            "kinetic_peak": float(ek_series[peak]),
+            "kinetic_peak_time": float(en["time"][peak]),
+        },
+        "lengths_in": "R0 (half-width of the column)",
+        "times_in": "t* = t sqrt(g/d)",
+        "energies_in": "E0 (potential energy at the start of the collapse)",
+        "wall_seconds": float(attrs.get("wall_seconds", math.nan)),
+    }
+
+
+def format_report(rep: dict) -> str:
+    """The report as a short table for people."""
+    e = rep["energy"]
+    arrest = f"{rep['arrest_time']:.1f}" if rep["arrested"] else f"not arrested (stopped at {rep['end_time']:.1f})"
+    rows = [
+        ("file", rep["file"]),
+        ("disks N", f"{rep['n_particles']}"),
+        ("aspect ratio a = H0/R0", f"{rep['aspect_ratio']:.3f}"),
+        ("friction mu / restitution eps", f"{rep['friction']:.3g} / {rep['restitution']:.3g}"),
+        ("final height H_f/R0 (centre)", f"{rep['final_height']:.3f}"),
+        ("final spread R_f/R0", f"{rep['final_spread']:.3f}  (left {rep['final_spread_left']:.3f}, right {rep['final_spread_right']:.3f})"),
+        ("runout (R_f - R0)/R0", f"{rep['runout']:.3f}"),
+        ("loose disks (not in deposit)", f"{rep['loose_particles']}"),
+        ("arrest time t*", arrest),
+        ("E_p* / E_k* / E_rot* (final)", f"{e['potential']:.4f} / {e['kinetic']:.2e} / {e['rotational']:.2e}"),
+        ("E_diss* = 1 - E_p* - E_k*", f"{e['dissipated']:.4f}"),
+        ("dissipated, direct (hyst + friction)", f"{e['dissipated_direct']:.4f} ({e['dissipated_hysteresis']:.4f} + {e['dissipated_friction']:.4f})"),
+        ("energy balance error (final / max)", f"{e['balance_error']:.2e} / {e['balance_error_max']:.2e}"),
+        ("peak E_k* at t*", f"{e['kinetic_peak']:.4f} at {e['kinetic_peak_time']:.1f}"),
+    ]
+    w = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)

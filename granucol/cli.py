@@ -1,0 +1,103 @@
+"""Command line: granucol prepare | collapse | analyze.
+
+Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
+2 bad input (config, file, arguments). Heavy imports happen inside the handlers so that
+--help is instant.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import __version__
+from .errors import GranucolError, SimulationError
+
+EXAMPLES = """examples:
+  granucol prepare configs/quick.toml      settle the column (writes quick_prepared.h5)
+  granucol collapse configs/quick.toml     remove the walls, run to arrest (writes quick.h5)
+  granucol analyze configs/quick.h5        height, spread and energies
+  granucol analyze configs/quick.h5 --json --plot figures/
+"""
+
+
+def _prepare(args):
+    from .config import load_config
+    from .stages import prepare
+    cfg = load_config(args.config)
+    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    return 0
+
+
+def _collapse(args):
+    from .config import load_config
+    from .stages import collapse
+    cfg = load_config(args.config)
+    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    return 0
+
+
+def _analyze(args):
+    from .analysis import format_report, report
+    from .runfile import RunFile
+    with RunFile(args.run) as run:
+        rep = report(run)
+        if args.plot:
+            from .plotting import write_figures
+            rep["figures"] = [str(p) for p in write_figures(run, args.plot)]
+    if args.json:
+        print(json.dumps(rep, indent=2))
+    else:
+        print(format_report(rep))
+        for p in rep.get("figures", []):
+            print(f"figure: {p}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="granucol", description="DEM simulation of the collapse of a 2D granular column.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"granucol {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("prepare", help="settle a column between walls",
+                       description="Place disks at random between two walls and let them settle "
+                                   "under gravity until at rest. Writes <output stem>_prepared.h5.")
+    p.add_argument("config", help="TOML config file")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing prepared file")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_prepare)
+
+    p = sub.add_parser("collapse", help="remove the walls and run until the deposit is at rest",
+                       description="Start from the prepared column (preparing it first when it "
+                                   "is missing), remove the walls, run to arrest or run.max_time.")
+    p.add_argument("config", help="TOML config file")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run file")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_collapse)
+
+    p = sub.add_parser("analyze", help="height, spread and energy budget of a run",
+                       description="Report the final deposit and energies of a collapse run.")
+    p.add_argument("run", help="run file written by 'granucol collapse'")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--plot", metavar="DIR", help="write Figures 1 and 2 as PNG into DIR")
+    p.set_defaults(func=_analyze)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (GranucolError, SimulationError) as exc:
+        print(f"granucol: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print("granucol: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

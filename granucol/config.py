@@ -1,0 +1,297 @@
+"""The TOML configuration: one frozen dataclass per table, every default in one place.
+
+Every key has a unit and a meaning (``field(metadata=...)``); README's table of keys is
+generated from these (``python -m granucol.config``). Unknown keys are rejected with the
+dotted path and a close-match suggestion, and all problems are reported together.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from .errors import GranucolError
+
+
+def _key(default, unit: str, doc: str, check=None):
+    """A config key: default value, unit, one-line meaning, and an optional range check
+    (a callable returning an error text, or None when the value is fine)."""
+    return field(default=default, metadata={"unit": unit, "doc": doc, "check": check})
+
+
+def _positive(v):
+    return None if v > 0 else "must be > 0"
+
+
+def _non_negative(v):
+    return None if v >= 0 else "must be >= 0"
+
+
+def _fraction_open(v):
+    return None if 0 < v < 1 else "must be in (0, 1)"
+
+
+def _restitution(v):
+    return None if 0 < v <= 1 else "must be in (0, 1]"
+
+
+def _spread(v):
+    return None if 0 <= v < 0.5 else "must be in [0, 0.5)"
+
+
+def _dt_fraction(v):
+    return None if 0 < v <= 0.2 else "must be in (0, 0.2] (dt / collision time)"
+
+
+def _n_particles(v):
+    if v is None:
+        return None
+    return None if 2 <= v <= 2_000_000 else "must be between 2 and 2000000"
+
+
+def _optional_positive(v):
+    return None if v is None or v > 0 else "must be > 0"
+
+
+@dataclass(frozen=True)
+class Material:
+    diameter: float = _key(3.5e-4, "m", "mean disk diameter d (sets SI scales only; results are in units of d)", _positive)
+    size_spread: float = _key(0.1, "-", "diameters uniform in [d(1-s), d(1+s)]", _spread)
+    density: float = _key(2500.0, "kg/m^3", "solid density; a disk of diameter d weighs as a sphere of diameter d (SI scales only)", _positive)
+    restitution: float = _key(0.75, "-", "normal restitution eps; unloading stiffness kU = kL/eps^2", _restitution)
+    friction: float = _key(0.57, "-", "Coulomb friction mu, particle-particle", _non_negative)
+    wall_friction: Optional[float] = _key(None, "-", "Coulomb friction at floor and walls (default: friction)", lambda v: None if v is None or v >= 0 else "must be >= 0")
+
+
+@dataclass(frozen=True)
+class Contact:
+    stiffness: float = _key(6.91e5, "m g / d", "loading stiffness kL* = kL d/(m g), m the mass of a disk of diameter d", _positive)
+    tangential_stiffness_ratio: float = _key(2.0 / 7.0, "-", "tangential spring kT = ratio * kL", _positive)
+    unloading_stiffness: Optional[float] = _key(None, "m g / d", "unloading stiffness kU* given directly (the paper's printed 7.99e5); overrides restitution", _optional_positive)
+
+
+@dataclass(frozen=True)
+class Column:
+    aspect_ratio: float = _key(2.0, "-", "target a = H0/R0; the measured a is what outputs report", _positive)
+    half_width: Optional[float] = _key(None, "d", "R0, half-width between the walls; N follows (give this or n_particles)", _optional_positive)
+    n_particles: Optional[int] = _key(None, "-", "N; R0 follows (give this or half_width)", _n_particles)
+    packing_fraction: float = _key(0.78, "-", "expected settled area fraction, used only to size the column from a", _fraction_open)
+    stripes: int = _key(6, "-", "number of horizontal tracer stripes of the settled column", lambda v: None if v >= 1 else "must be >= 1")
+
+
+@dataclass(frozen=True)
+class Prepare:
+    max_time: float = _key(400.0, "t*", "longest settling time before preparation gives up", _positive)
+    rest_kinetic_energy: float = _key(1e-6, "m g d", "at rest when the mean kinetic energy per disk is below this ...", _positive)
+    rest_height_change: float = _key(0.02, "d", "... and the column height changed less than this over one check interval", _positive)
+    check_interval: float = _key(1.0, "t*", "how often the rest criterion is tested", _positive)
+    output_interval: float = _key(5.0, "t*", "trajectory frame interval during settling", _positive)
+    placement_pitch: float = _key(1.15, "d_max", "pitch of the grid of cells, one random disk per cell, used for placement", lambda v: None if v >= 1.0 else "must be >= 1")
+
+
+@dataclass(frozen=True)
+class Run:
+    seed: int = _key(1, "-", "random seed (placement, sizes); same seed and config give bit-identical results", _non_negative)
+    output: str = _key("run.h5", "path", "collapse run file (relative to the config file); the settled column goes to <stem>_prepared.h5")
+    dt_fraction: float = _key(1.0 / 30.0, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall)", _dt_fraction)
+    max_time: float = _key(300.0, "t*", "longest collapse time; runs stop earlier at arrest", _positive)
+    output_interval: float = _key(1.0, "t*", "trajectory and energy frame interval", _positive)
+    neighbor_skin: float = _key(0.3, "d", "Verlet skin of the neighbour list", _positive)
+    arrest_kinetic_energy: float = _key(1e-5, "m g d", "deposit at rest when the mean kinetic energy per deposit disk is below this ...", _positive)
+    arrest_extent_change: float = _key(0.05, "d", "... and its centre height and spread changed less than this over arrest_window", _positive)
+    arrest_window: float = _key(2.0, "t*", "interval between arrest checks", _positive)
+    progress_interval: float = _key(10.0, "s", "wall-clock seconds between progress lines on stderr", _positive)
+
+
+@dataclass(frozen=True)
+class Config:
+    material: Material = field(default_factory=Material)
+    contact: Contact = field(default_factory=Contact)
+    column: Column = field(default_factory=Column)
+    prepare: Prepare = field(default_factory=Prepare)
+    run: Run = field(default_factory=Run)
+    source: str = ""   # path of the TOML file ("" when built in code)
+    text: str = ""     # the TOML text as read
+
+    @property
+    def base_dir(self) -> Path:
+        return Path(self.source).resolve().parent if self.source else Path.cwd()
+
+    @property
+    def output_path(self) -> Path:
+        p = Path(self.run.output)
+        return p if p.is_absolute() else self.base_dir / p
+
+    @property
+    def prepared_path(self) -> Path:
+        p = self.output_path
+        return p.with_name(p.stem + "_prepared" + p.suffix)
+
+    @property
+    def wall_friction(self) -> float:
+        wf = self.material.wall_friction
+        return self.material.friction if wf is None else wf
+
+    def physics_tables(self) -> dict:
+        """Flat {'table.key': value} of every key that determines the settled column
+        (compared when a collapse starts from a prepared file)."""
+        flat = {f"{name}.{k}": v for name in ("material", "contact", "column", "prepare")
+                for k, v in dataclasses.asdict(getattr(self, name)).items()}
+        flat.update({f"run.{k}": getattr(self.run, k) for k in ("seed", "dt_fraction", "neighbor_skin")})
+        return flat
+
+
+TABLES = {"material": Material, "contact": Contact, "column": Column,
+          "prepare": Prepare, "run": Run}
+
+_TYPE_NAMES = {float: "a number", int: "an integer", str: "a string"}
+
+
+def _base_type(f: dataclasses.Field):
+    t = f.type if not isinstance(f.type, str) else eval(f.type, {"Optional": Optional})  # noqa: S307
+    args = getattr(t, "__args__", None)
+    if args:  # Optional[X]
+        return next(a for a in args if a is not type(None))
+    return t
+
+
+def _coerce(value: Any, typ, where: str, errors: list):
+    if typ is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            errors.append(f"{where} = {value!r}: must be {_TYPE_NAMES[float]}")
+            return None
+        value = float(value)
+        if not math.isfinite(value):
+            errors.append(f"{where} = {value!r}: must be finite")
+            return None
+        return value
+    if typ is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                return int(value)
+            errors.append(f"{where} = {value!r}: must be {_TYPE_NAMES[int]}")
+            return None
+        return value
+    if typ is str:
+        if not isinstance(value, str):
+            errors.append(f"{where} = {value!r}: must be {_TYPE_NAMES[str]}")
+            return None
+        return value
+    raise TypeError(typ)
+
+
+def _suggest(name: str, options) -> str:
+    close = difflib.get_close_matches(name, list(options), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def build_config(data: dict, source: str = "", text: str = "") -> Config:
+    """Validate a parsed TOML mapping and return a Config; raise GranucolError listing
+    every problem found, each as 'file: table.key = value: reason'."""
+    errors: list[str] = []
+    prefix = f"{source}: " if source else ""
+    tables = {}
+    for tname, tval in data.items():
+        if tname not in TABLES:
+            errors.append(f"unknown table [{tname}]{_suggest(tname, TABLES)}")
+            continue
+        if not isinstance(tval, dict):
+            errors.append(f"'{tname}' must be a table [{tname}]")
+            continue
+        cls = TABLES[tname]
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        kwargs = {}
+        for key, value in tval.items():
+            where = f"{tname}.{key}"
+            if key not in fields:
+                errors.append(f"unknown key {where}{_suggest(key, fields)}")
+                continue
+            f = fields[key]
+            v = _coerce(value, _base_type(f), where, errors)
+            if v is None:
+                continue
+            check = f.metadata.get("check")
+            problem = check(v) if check else None
+            if problem:
+                errors.append(f"{where} = {value!r}: {problem}")
+                continue
+            kwargs[key] = v
+        tables[tname] = cls(**kwargs)
+    cfg = Config(**tables, source=source, text=text)
+    errors += _cross_checks(cfg)
+    if errors:
+        raise GranucolError("\n".join(prefix + e for e in errors))
+    return cfg
+
+
+def _cross_checks(cfg: Config) -> list:
+    errors = []
+    col = cfg.column
+    if col.half_width is not None and col.n_particles is not None:
+        errors.append("column.half_width and column.n_particles are both given: give one")
+    if cfg.contact.unloading_stiffness is not None and cfg.contact.unloading_stiffness < cfg.contact.stiffness:
+        errors.append(f"contact.unloading_stiffness = {cfg.contact.unloading_stiffness!r}: "
+                      f"must be >= contact.stiffness ({cfg.contact.stiffness!r}), else restitution > 1")
+    if not cfg.run.output.endswith((".h5", ".hdf5")):
+        errors.append(f"run.output = {cfg.run.output!r}: must end in .h5 or .hdf5")
+    from .model import column_geometry  # sizes only; no numba import
+    try:
+        n, r0 = column_geometry(cfg)
+        if n < 2:
+            errors.append(f"column: the geometry gives N = {n} disks; need at least 2")
+        elif n > 2_000_000:
+            errors.append(f"column: the geometry gives N = {n} disks; at most 2000000")
+        elif r0 < 1.0 + cfg.material.size_spread:
+            errors.append(f"column: the geometry gives R0 = {r0:.3g} d, narrower than the largest disk")
+    except (ValueError, OverflowError) as exc:
+        errors.append(f"column: {exc}")
+    return errors
+
+
+def load_config(path) -> Config:
+    """Read and validate a TOML config file; GranucolError on any problem."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise GranucolError(f"{p}: config file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GranucolError(f"{p}: cannot read config: {exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GranucolError(f"{p}: malformed TOML: {exc}") from None
+    return build_config(data, source=str(p), text=text)
+
+
+def config_from_text(text: str, source: str = "") -> Config:
+    """Parse and validate TOML text (used for configs stored inside run files)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GranucolError(f"{source or 'config'}: malformed TOML: {exc}") from None
+    return build_config(data, source=source, text=text)
+
+
+def keys_markdown() -> str:
+    """README's table of every config key, its unit, default and meaning."""
+    rows = ["| key | unit | default | meaning |", "|---|---|---|---|"]
+    for tname, cls in TABLES.items():
+        for f in dataclasses.fields(cls):
+            default = f.default
+            shown = "—" if default is None else (f"{default:.6g}" if isinstance(default, float) else repr(default) if isinstance(default, str) else str(default))
+            rows.append(f"| `{tname}.{f.name}` | {f.metadata['unit']} | {shown} | {f.metadata['doc']} |")
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(keys_markdown())

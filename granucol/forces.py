@@ -1,0 +1,156 @@
+"""Contact-force kernels: disk-disk pairs, then a per-disk gather with floor and walls.
+
+Conventions (2D, z out of the plane). For a pair (i, j), i < j: n = (x_j - x_i)/|x_j - x_i|,
+t = (-n_y, n_x), overlap delta = r_i + r_j - |x_j - x_i|. The contact point is the middle of the
+overlap, at lever arms l_i = r_i - delta/2 and l_j = r_j - delta/2 from the centres (the same
+point seen from both disks, so angular momentum is conserved exactly). Relative tangential
+velocity of j's surface against i's: v_t = (v_j - v_i).t - (omega_i l_i + omega_j l_j).
+Force on i: -F_n n + F_t t; on j the opposite. Torques: l_i F_t on i and l_j F_t on j.
+
+Walls are bodies at rest: the floor y = 0 and, while confining, x = -R0 and x = +R0, with
+the same contact law (wall friction may differ). Their history is per disk: wall_xi[N, 3],
+wall_dmax[N, 3], columns (floor, left, right).
+
+Every kernel writes only its own index (pair p or disk i), so results do not depend on the
+thread count.
+"""
+import numpy as np
+from numba import njit, prange
+
+from .contact import cundall_strack, walton_braun
+
+FLOOR, LEFT, RIGHT = 0, 1, 2
+
+
+@njit(cache=True, parallel=True)
+def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
+                k_load, k_unload, k_tan, mu, dt_slip,
+                out_fx, out_fy, out_ti, out_tj, out_hyst, out_fric, out_stored):
+    """Force on pair_i[p] (out_fx, out_fy), torques on i and j, and this step's hysteresis
+    loss, friction work and stored energy of every pair. Updates pair_xi, pair_dmax.
+    dt_slip: time over which the tangential spring accumulates slip (dt, or 0 to evaluate
+    forces without advancing the history)."""
+    for p in prange(pair_i.size):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        rsum = radius[i] + radius[j]
+        d2 = dx * dx + dy * dy
+        if d2 >= rsum * rsum:
+            # not touching: a contact that just opened loses its tangential spring energy
+            out_fric[p] = 0.5 * k_tan * pair_xi[p] * pair_xi[p] if pair_dmax[p] > 0.0 else 0.0
+            pair_xi[p] = 0.0
+            pair_dmax[p] = 0.0
+            out_fx[p] = 0.0
+            out_fy[p] = 0.0
+            out_ti[p] = 0.0
+            out_tj[p] = 0.0
+            out_hyst[p] = 0.0
+            out_stored[p] = 0.0
+            continue
+        dist = np.sqrt(d2)
+        nx = dx / dist
+        ny = dy / dist
+        delta = rsum - dist
+        li = radius[i] - 0.5 * delta
+        lj = radius[j] - 0.5 * delta
+        vt = ((vel[j, 0] - vel[i, 0]) * (-ny) + (vel[j, 1] - vel[i, 1]) * nx
+              - (omega[i] * li + omega[j] * lj))
+        fn, dmax, hyst, e_n = walton_braun(delta, pair_dmax[p], k_load, k_unload)
+        ft, xi, fric, e_t = cundall_strack(pair_xi[p], vt * dt_slip, fn, k_tan, mu)
+        pair_dmax[p] = dmax
+        pair_xi[p] = xi
+        out_fx[p] = -fn * nx - ft * ny
+        out_fy[p] = -fn * ny + ft * nx
+        out_ti[p] = li * ft
+        out_tj[p] = lj * ft
+        out_hyst[p] = hyst
+        out_fric[p] = fric
+        out_stored[p] = e_n + e_t
+
+
+@njit(cache=True, inline="always")
+def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
+                  k_load, k_unload, k_tan, mu, dt_slip):
+    """One disk against a wall at rest; (wnx, wny) points from the disk to the wall.
+    Returns (fx, fy, torque, hysteresis loss, friction work, stored energy)."""
+    if delta <= 0.0:
+        fric = 0.5 * k_tan * wall_xi[i, w] ** 2 if wall_dmax[i, w] > 0.0 else 0.0
+        wall_xi[i, w] = 0.0
+        wall_dmax[i, w] = 0.0
+        return 0.0, 0.0, 0.0, 0.0, fric, 0.0
+    li = radius[i] - 0.5 * delta
+    vt = -(vel[i, 0] * (-wny) + vel[i, 1] * wnx) - omega[i] * li
+    fn, dmax, hyst, e_n = walton_braun(delta, wall_dmax[i, w], k_load, k_unload)
+    ft, xi, fric, e_t = cundall_strack(wall_xi[i, w], vt * dt_slip, fn, k_tan, mu)
+    wall_dmax[i, w] = dmax
+    wall_xi[i, w] = xi
+    return -fn * wnx - ft * wny, -fn * wny + ft * wnx, li * ft, hyst, fric, e_n + e_t
+
+
+@njit(cache=True, parallel=True)
+def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
+                  pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                  wall_xi, wall_dmax, side_walls, half_width,
+                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
+                  force, torque, diss_hyst, diss_fric, elastic):
+    """Total force and torque on every disk: gravity, then its pairs in partner order, then
+    the floor and (if side_walls) the two walls at x = -/+ half_width. Pair losses and stored
+    energy are split half-and-half between the two disks. diss_hyst and diss_fric
+    accumulate (cumulative per disk); elastic is overwritten."""
+    for i in prange(pos.shape[0]):
+        fx = 0.0
+        fy = -mass[i] * gravity
+        tq = 0.0
+        eh = 0.0
+        ef = 0.0
+        es = 0.0
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            p = nbr_pair[k]
+            if nbr_list[k] > i:
+                fx += pair_fx[p]
+                fy += pair_fy[p]
+                tq += pair_ti[p]
+            else:
+                fx -= pair_fx[p]
+                fy -= pair_fy[p]
+                tq += pair_tj[p]
+            eh += 0.5 * pair_hyst[p]
+            ef += 0.5 * pair_fric[p]
+            es += 0.5 * pair_stored[p]
+        r = radius[i]
+        wfx, wfy, wtq, h, f, s = _wall_contact(i, FLOOR, 0.0, -1.0, r - pos[i, 1], vel, omega,
+                                               radius, wall_xi, wall_dmax, k_load, k_unload,
+                                               k_tan, mu_wall, dt_slip)
+        fx += wfx
+        fy += wfy
+        tq += wtq
+        eh += h
+        ef += f
+        es += s
+        if side_walls:
+            wfx, wfy, wtq, h, f, s = _wall_contact(i, LEFT, -1.0, 0.0, r - (pos[i, 0] + half_width),
+                                                   vel, omega, radius, wall_xi, wall_dmax, k_load,
+                                                   k_unload, k_tan, mu_wall, dt_slip)
+            fx += wfx
+            fy += wfy
+            tq += wtq
+            eh += h
+            ef += f
+            es += s
+            wfx, wfy, wtq, h, f, s = _wall_contact(i, RIGHT, 1.0, 0.0, r - (half_width - pos[i, 0]),
+                                                   vel, omega, radius, wall_xi, wall_dmax, k_load,
+                                                   k_unload, k_tan, mu_wall, dt_slip)
+            fx += wfx
+            fy += wfy
+            tq += wtq
+            eh += h
+            ef += f
+            es += s
+        force[i, 0] = fx
+        force[i, 1] = fy
+        torque[i] = tq
+        diss_hyst[i] += eh
+        diss_fric[i] += ef
+        elastic[i] = es

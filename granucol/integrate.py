@@ -1,0 +1,83 @@
+"""Velocity Verlet time integration and the step loop that runs between neighbour rebuilds.
+
+One step: half kick and drift (v += F/m dt/2, x += v dt); forces at the new positions with the
+half-step velocities (so the tangential spring grows by the exact relative displacement
+v_t(n+1/2) dt); closing half kick. ``advance`` runs steps until it has done n_steps or a disk
+has moved more than half the skin since the last rebuild; in the second case it returns
+after the drift, and the caller rebuilds the list and calls ``complete_step``.
+"""
+import numpy as np
+from numba import njit, prange
+
+from .forces import gather_forces, pair_forces
+
+
+@njit(cache=True, parallel=True)
+def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_pos, disp2):
+    """v += F/m dt/2, omega += T/I dt/2, x += v dt; disp2[i] = |x_i - ref_pos_i|^2."""
+    h = 0.5 * dt
+    for i in prange(pos.shape[0]):
+        vel[i, 0] += force[i, 0] * inv_mass[i] * h
+        vel[i, 1] += force[i, 1] * inv_mass[i] * h
+        omega[i] += torque[i] * inv_inertia[i] * h
+        pos[i, 0] += vel[i, 0] * dt
+        pos[i, 1] += vel[i, 1] * dt
+        dx = pos[i, 0] - ref_pos[i, 0]
+        dy = pos[i, 1] - ref_pos[i, 1]
+        disp2[i] = dx * dx + dy * dy
+
+
+@njit(cache=True, parallel=True)
+def kick(vel, omega, force, torque, inv_mass, inv_inertia, dt):
+    """v += F/m dt/2, omega += T/I dt/2."""
+    h = 0.5 * dt
+    for i in prange(vel.shape[0]):
+        vel[i, 0] += force[i, 0] * inv_mass[i] * h
+        vel[i, 1] += force[i, 1] * inv_mass[i] * h
+        omega[i] += torque[i] * inv_inertia[i] * h
+
+
+@njit(cache=True)
+def compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt_slip,
+                   force, torque, diss_hyst, diss_fric, elastic):
+    """Pair forces then the per-disk gather. Tuples keep the signature short:
+    nbr = (nbr_start, nbr_list, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, fx, fy, ti, tj,
+    hyst, fric, stored); walls = (wall_xi, wall_dmax, side_walls, half_width);
+    prm = (k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin)."""
+    nbr_start, nbr_list, nbr_pair = nbr
+    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = pairs
+    wall_xi, wall_dmax, side_walls, half_width = walls
+    k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
+    pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
+                dt_slip, pfx, pfy, pti, ptj, ph, pf, ps)
+    gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
+                  pfx, pfy, pti, ptj, ph, pf, ps, wall_xi, wall_dmax, side_walls, half_width,
+                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
+                  force, torque, diss_hyst, diss_fric, elastic)
+
+
+@njit(cache=True)
+def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+            ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
+    """Run up to n_steps velocity Verlet steps. Returns (completed steps, rebuild_needed);
+    when rebuild_needed, one more step has been drifted and awaits ``complete_step``."""
+    dt = prm[6]
+    quarter_skin2 = 0.25 * prm[7] * prm[7]
+    for s in range(n_steps):
+        kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_pos, disp2)
+        if disp2.max() > quarter_skin2:
+            return s, True
+        compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt,
+                       force, torque, diss_hyst, diss_fric, elastic)
+        kick(vel, omega, force, torque, inv_mass, inv_inertia, dt)
+    return n_steps, False
+
+
+@njit(cache=True)
+def complete_step(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                  nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
+    """Forces and closing half kick of a step whose drift ``advance`` already did."""
+    dt = prm[6]
+    compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt,
+                   force, torque, diss_hyst, diss_fric, elastic)
+    kick(vel, omega, force, torque, inv_mass, inv_inertia, dt)

@@ -1,0 +1,207 @@
+"""The simulation state and the driver that steps it.
+
+``State`` is the complete dynamical state (what a checkpoint holds). ``Simulation`` owns the
+work arrays (neighbour list, per-pair history) and advances a State with the kernels; it never
+decides when to stop or write: the stages in ``stages.py`` do that.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import history, integrate, neighbors
+from .model import ModelParameters
+
+
+@dataclass
+class State:
+    """Complete state of N disks, internal units (d, m, sqrt(d/g)).
+
+    pos, vel, force: [N, 2]; omega, torque: [N]; radius, mass: [N]; stripe: [N] int tracer
+    band; wall_xi, wall_dmax: [N, 3] history against (floor, left, right); diss_hyst,
+    diss_fric: [N] cumulative losses (m g d); elastic: [N] stored spring energy (m g d);
+    contact_keys/xi/dmax: [K] disk-disk history rows (see history.py).
+    """
+    pos: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    stripe: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    wall_xi: np.ndarray
+    wall_dmax: np.ndarray
+    diss_hyst: np.ndarray
+    diss_fric: np.ndarray
+    elastic: np.ndarray
+    contact_keys: np.ndarray
+    contact_xi: np.ndarray
+    contact_dmax: np.ndarray
+    side_walls: bool = True
+    half_width: float = 0.0
+    step: int = 0
+    time: float = 0.0
+    forces_valid: bool = False   # force/torque hold the forces at pos (needed to resume exactly)
+
+    ARRAYS = ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "wall_xi",
+              "wall_dmax", "diss_hyst", "diss_fric", "elastic", "contact_keys", "contact_xi",
+              "contact_dmax")
+
+    @property
+    def n(self) -> int:
+        return self.pos.shape[0]
+
+    @property
+    def inertia(self) -> np.ndarray:
+        """Moment of inertia of a uniform disk, I = m r^2 / 2."""
+        return 0.5 * self.mass * self.radius ** 2
+
+    @classmethod
+    def at_rest(cls, pos, radius, stripe=None, half_width=0.0, side_walls=True) -> "State":
+        """Disks at rest with no contact history; mass = (2r)^2 (a disk of diameter 1 weighs 1)."""
+        n = pos.shape[0]
+        z = lambda *shape: np.zeros(shape)  # noqa: E731
+        return cls(pos=np.ascontiguousarray(pos, float), vel=z(n, 2), omega=z(n),
+                   radius=np.ascontiguousarray(radius, float), mass=(2.0 * radius) ** 2,
+                   stripe=np.zeros(n, np.int32) if stripe is None else stripe,
+                   force=z(n, 2), torque=z(n), wall_xi=z(n, 3), wall_dmax=z(n, 3),
+                   diss_hyst=z(n), diss_fric=z(n), elastic=z(n),
+                   contact_keys=np.zeros(0, np.int64), contact_xi=z(0), contact_dmax=z(0),
+                   side_walls=side_walls, half_width=half_width)
+
+    def copy(self) -> "State":
+        kw = {k: getattr(self, k).copy() for k in self.ARRAYS}
+        return State(**kw, side_walls=self.side_walls, half_width=self.half_width,
+                     step=self.step, time=self.time, forces_valid=self.forces_valid)
+
+
+@dataclass
+class Energies:
+    """Sums over all disks, in m g d."""
+    potential: float
+    kinetic: float
+    rotational: float
+    elastic: float
+    dissipated_hysteresis: float
+    dissipated_friction: float
+
+    @property
+    def total(self) -> float:
+        return (self.potential + self.kinetic + self.rotational + self.elastic
+                + self.dissipated_hysteresis + self.dissipated_friction)
+
+
+class Simulation:
+    """Advances a State with the kernels. ``run(n)`` does n steps of size params.dt."""
+
+    def __init__(self, state: State, params: ModelParameters):
+        self.state = state
+        self.params = params
+        s = state
+        self.inv_mass = 1.0 / s.mass
+        self.inv_inertia = 1.0 / s.inertia
+        self.ids = np.arange(s.n, dtype=np.int64)
+        self.disp2 = np.zeros(s.n)
+        self.rebuilds = 0
+        self._prm = (params.kappa_loading, params.kappa_unloading, params.kappa_tangential,
+                     params.friction, params.wall_friction, params.gravity, params.dt,
+                     params.neighbor_skin)
+        self._pairs = None
+        self._rebuild(s.contact_keys, s.contact_xi, s.contact_dmax)
+        if not s.forces_valid:
+            self.compute_forces(advance_history=False)
+
+    # -- neighbour list and history -------------------------------------------------------
+    def _rebuild(self, keys, xi, dmax):
+        s = self.state
+        nbr_start, nbr_list, nbr_pair, pair_i, pair_j = neighbors.neighbor_list(
+            s.pos, s.radius, self.params.neighbor_skin)
+        tk, tx, td, shift = history.build_table(keys, xi, dmax)
+        n_pairs = pair_i.size
+        pxi = np.empty(n_pairs)
+        pdm = np.empty(n_pairs)
+        history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, s.n, pxi, pdm)
+        work = tuple(np.zeros(n_pairs) for _ in range(7))
+        self._nbr = (nbr_start, nbr_list, nbr_pair)
+        self._pairs = (pair_i, pair_j, pxi, pdm) + work
+        self.ref_pos = s.pos.copy()
+        self.rebuilds += 1
+
+    def rebuild(self):
+        """Rebuild the neighbour list now, carrying the contact history over."""
+        keys, xi, dmax = self.contact_rows()
+        self._rebuild(keys, xi, dmax)
+
+    def contact_rows(self):
+        """Live disk-disk contacts as (keys, xi, dmax) rows."""
+        pi, pj, pxi, pdm = self._pairs[:4]
+        return history.active_rows(pi, pj, self.ids, self.state.n, pxi, pdm)
+
+    @property
+    def n_pairs(self) -> int:
+        return self._pairs[0].size
+
+    def _walls(self):
+        s = self.state
+        return (s.wall_xi, s.wall_dmax, bool(s.side_walls), float(s.half_width))
+
+    # -- stepping ----------------------------------------------------------------------
+    def compute_forces(self, advance_history=True):
+        """Forces at the current positions; with advance_history=False the tangential
+        springs are not stretched (for a first evaluation)."""
+        s = self.state
+        integrate.compute_forces(s.pos, s.vel, s.omega, s.radius, s.mass, self._nbr,
+                                 self._pairs, self._walls(), self._prm,
+                                 self.params.dt if advance_history else 0.0,
+                                 s.force, s.torque, s.diss_hyst, s.diss_fric, s.elastic)
+        s.forces_valid = True
+
+    def run(self, n_steps: int):
+        """Advance n_steps steps."""
+        s = self.state
+        done = 0
+        while done < n_steps:
+            k, needs_rebuild = integrate.advance(
+                n_steps - done, s.pos, s.vel, s.omega, s.force, s.torque, s.radius, s.mass,
+                self.inv_mass, self.inv_inertia, self.ref_pos, self.disp2, self._nbr,
+                self._pairs, self._walls(), self._prm, s.diss_hyst, s.diss_fric, s.elastic)
+            done += k
+            if needs_rebuild:
+                self.rebuild()
+                integrate.complete_step(s.pos, s.vel, s.omega, s.force, s.torque, s.radius,
+                                        s.mass, self.inv_mass, self.inv_inertia, self._nbr,
+                                        self._pairs, self._walls(), self._prm, s.diss_hyst,
+                                        s.diss_fric, s.elastic)
+                done += 1
+        s.step += n_steps
+        s.time = s.step * self.params.dt
+
+    def set_side_walls(self, on: bool):
+        """Put the confining walls in place or remove them (clearing their history)."""
+        s = self.state
+        s.side_walls = on
+        if not on:
+            s.wall_xi[:, 1:] = 0.0
+            s.wall_dmax[:, 1:] = 0.0
+        self.compute_forces(advance_history=False)
+
+    # -- observables -------------------------------------------------------------------
+    def energies(self) -> Energies:
+        s = self.state
+        g = self.params.gravity
+        return Energies(
+            potential=float(np.sum(s.mass * g * s.pos[:, 1])),
+            kinetic=float(0.5 * np.sum(s.mass * np.sum(s.vel ** 2, axis=1))),
+            rotational=float(0.5 * np.sum(s.inertia * s.omega ** 2)),
+            elastic=float(np.sum(s.elastic)),
+            dissipated_hysteresis=float(np.sum(s.diss_hyst)),
+            dissipated_friction=float(np.sum(s.diss_fric)))
+
+    def snapshot(self) -> State:
+        """A copy of the state with the contact rows filled in (for files)."""
+        keys, xi, dmax = self.contact_rows()
+        st = self.state.copy()
+        st.contact_keys, st.contact_xi, st.contact_dmax = keys, xi, dmax
+        return st
