@@ -1,0 +1,95 @@
+"""A plain float64 reference of one time step, for small N (tests compare the kernels to it).
+
+Pure Python and numpy, all pairs, contact history in dicts; written from the model
+equations (see forces.py and contact.py for the conventions) without the neighbour list, the
+hash table or the kernels, so that an error in those shows up as a difference.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class ReferenceModel:
+    """Disks pos [N,2], vel [N,2], omega [N], radius [N]; mass = (2r)^2, I = m r^2/2."""
+
+    def __init__(self, pos, vel, omega, radius, k_load, k_unload, k_tan, mu, mu_wall, dt,
+                 gravity=1.0, half_width=None):
+        self.pos = np.array(pos, float)
+        self.vel = np.array(vel, float)
+        self.omega = np.array(omega, float)
+        self.radius = np.array(radius, float)
+        self.mass = (2.0 * self.radius) ** 2
+        self.inertia = 0.5 * self.mass * self.radius ** 2
+        self.kl, self.ku, self.kt = k_load, k_unload, k_tan
+        self.mu, self.mu_wall, self.dt, self.g = mu, mu_wall, dt, gravity
+        self.half_width = half_width      # None: no side walls
+        self.pairs = {}                   # (i, j) -> [xi, dmax]
+        self.walls = {}                   # (i, wall) -> [xi, dmax]
+        self.force, self.torque = self._forces(slip_time=0.0)
+
+    def _law(self, hist, delta, vt, slip_time, mu):
+        xi, dmax = hist
+        dmax = max(dmax, delta)
+        delta0 = dmax * (1.0 - self.kl / self.ku)
+        fn = max(0.0, min(self.kl * delta, self.ku * (delta - delta0)))
+        xi = xi + vt * slip_time
+        if abs(self.kt * xi) > mu * fn:
+            xi = math.copysign(mu * fn / self.kt, xi)
+        hist[0], hist[1] = xi, dmax
+        return fn, self.kt * xi
+
+    def _forces(self, slip_time):
+        n = len(self.radius)
+        f = np.zeros((n, 2))
+        f[:, 1] = -self.mass * self.g
+        tq = np.zeros(n)
+        for i in range(n):
+            for j in range(i + 1, n):
+                d = self.pos[j] - self.pos[i]
+                dist = math.hypot(d[0], d[1])
+                delta = self.radius[i] + self.radius[j] - dist
+                if delta <= 0.0:
+                    self.pairs.pop((i, j), None)
+                    continue
+                nrm = d / dist
+                tan = np.array([-nrm[1], nrm[0]])
+                li = self.radius[i] - delta / 2
+                lj = self.radius[j] - delta / 2
+                vt = (self.vel[j] - self.vel[i]) @ tan - (self.omega[i] * li + self.omega[j] * lj)
+                hist = self.pairs.setdefault((i, j), [0.0, 0.0])
+                fn, ft = self._law(hist, delta, vt, slip_time, self.mu)
+                fi = -fn * nrm + ft * tan
+                f[i] += fi
+                f[j] -= fi
+                tq[i] += li * ft
+                tq[j] += lj * ft
+        walls = [(0, np.array([0.0, -1.0]), lambda p, r: r - p[1])]
+        if self.half_width is not None:
+            walls += [(1, np.array([-1.0, 0.0]), lambda p, r: r - (p[0] + self.half_width)),
+                      (2, np.array([1.0, 0.0]), lambda p, r: r - (self.half_width - p[0]))]
+        for i in range(n):
+            for w, nrm, overlap in walls:
+                delta = overlap(self.pos[i], self.radius[i])
+                if delta <= 0.0:
+                    self.walls.pop((i, w), None)
+                    continue
+                tan = np.array([-nrm[1], nrm[0]])
+                li = self.radius[i] - delta / 2
+                vt = -(self.vel[i] @ tan) - self.omega[i] * li
+                hist = self.walls.setdefault((i, w), [0.0, 0.0])
+                fn, ft = self._law(hist, delta, vt, slip_time, self.mu_wall)
+                f[i] += -fn * nrm + ft * tan
+                tq[i] += li * ft
+        return f, tq
+
+    def step(self):
+        """One velocity Verlet step."""
+        h = 0.5 * self.dt
+        self.vel += self.force / self.mass[:, None] * h
+        self.omega += self.torque / self.inertia * h
+        self.pos += self.vel * self.dt
+        self.force, self.torque = self._forces(slip_time=self.dt)
+        self.vel += self.force / self.mass[:, None] * h
+        self.omega += self.torque / self.inertia * h

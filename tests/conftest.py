@@ -1,0 +1,66 @@
+"""Shared helpers: small scenes built directly in internal units (d, m, sqrt(d/g))."""
+import numpy as np
+import pytest
+
+from granucol.model import ModelParameters, collision_time
+
+KL = 6.91e5
+
+
+def params(eps=0.75, mu=0.5, mu_wall=None, kl=KL, dt_fraction=1 / 50, m_eff=0.5,
+           gravity=1.0, skin=0.3, kt_ratio=2 / 7):
+    """ModelParameters for hand-built scenes; dt = dt_fraction * t_c(m_eff)."""
+    ku = kl / eps ** 2
+    tc = collision_time(m_eff, kl, ku)
+    return ModelParameters(kappa_loading=kl, kappa_unloading=ku, kappa_tangential=kt_ratio * kl,
+                           friction=mu, wall_friction=mu if mu_wall is None else mu_wall,
+                           restitution=eps, collision_time=tc, dt=dt_fraction * tc,
+                           neighbor_skin=skin, gravity=gravity)
+
+
+def jammed_box(n=40, seed=3, half_width=3.0):
+    """Disks in a narrow box, placed with overlaps and random velocities and spins, so that
+    many contacts load, unload, slide and open within a few hundred steps."""
+    rng = np.random.default_rng(seed)
+    radius = 0.5 * (1.0 + 0.1 * (2 * rng.random(n) - 1))
+    cols = 5
+    x = -half_width + 0.5 + (np.arange(n) % cols) * 1.2 + 0.05 * rng.standard_normal(n)
+    y = 0.5 + (np.arange(n) // cols) * 0.995 + 0.05 * rng.standard_normal(n)
+    vel = 0.3 * rng.standard_normal((n, 2))
+    omega = 0.5 * rng.standard_normal(n)
+    return np.column_stack([x, y]), vel, omega, radius
+
+
+@pytest.fixture
+def tiny_config(tmp_path):
+    """Write a small, fast config (120 disks, a = 2) and return its path."""
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY_TOML)
+    return path
+
+
+TINY_TOML = """
+[material]
+restitution = 0.75
+friction = 0.5
+
+[contact]
+stiffness = 1.0e5
+
+[column]
+aspect_ratio = 2.0
+n_particles = 120
+stripes = 3
+
+[prepare]
+max_time = 60.0
+rest_kinetic_energy = 1e-5
+
+[run]
+seed = 7
+output = "tiny.h5"
+dt_fraction = 0.05
+max_time = 60.0
+output_interval = 1.0
+arrest_window = 1.0
+"""

@@ -1,0 +1,50 @@
+"""Neighbour lists against all pairs; the history hash table."""
+import numpy as np
+
+from granucol import history
+from granucol.neighbors import bin_disks, build_neighbor_list, neighbor_list
+
+
+def _brute(pos, radius, skin):
+    n = len(radius)
+    out = set()
+    for i in range(n):
+        for j in range(i + 1, n):
+            if np.hypot(*(pos[j] - pos[i])) < radius[i] + radius[j] + skin:
+                out.add((i, j))
+    return out
+
+
+def test_neighbor_list_equals_all_pairs_and_is_consistent():
+    rng = np.random.default_rng(0)
+    pos = rng.random((400, 2)) * [30.0, 12.0]
+    pos[:5] += 1000.0       # far-flung disks force a coarse grid
+    radius = 0.5 * (1 + 0.1 * (2 * rng.random(400) - 1))
+    start, lst, pair, pi, pj = neighbor_list(pos, radius, 0.3)
+    assert set(zip(pi.tolist(), pj.tolist())) == _brute(pos, radius, 0.3)
+    for i in range(len(radius)):
+        partners = lst[start[i]:start[i + 1]]
+        assert np.all(np.diff(partners) > 0)
+        for j, p in zip(partners, pair[start[i]:start[i + 1]]):
+            assert {pi[p], pj[p]} == {i, j}
+
+
+def test_binning_caps_the_number_of_cells():
+    pos = np.array([[0.0, 0.0], [1e7, 1e7]])
+    cs, cd, co, x0, y0, nx, ny, size = bin_disks(pos, 1.0, 100)
+    assert nx * ny <= 100 and sorted(cd.tolist()) == [0, 1]
+
+
+def test_history_table_round_trip():
+    rng = np.random.default_rng(1)
+    n = 1000
+    a = rng.integers(0, n, 300)
+    b = (a + 1 + rng.integers(0, n - 1, 300)) % n
+    keys = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+    xi = rng.standard_normal(keys.size)
+    dmax = rng.random(keys.size)
+    tk, tx, td, shift = history.build_table(keys, xi, dmax)
+    for k, x, d in zip(keys, xi, dmax):
+        s = history.lookup(tk, k, shift)
+        assert s >= 0 and tx[s] == x and td[s] == d
+    assert history.lookup(tk, n * n + 5, shift) == -1

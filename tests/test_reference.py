@@ -1,0 +1,36 @@
+"""The kernels against the plain float64 reference path (all pairs, dict history)."""
+import numpy as np
+
+from granucol.reference import ReferenceModel
+from granucol.simulation import Simulation, State
+
+from conftest import jammed_box, params
+
+
+def test_kernels_match_reference_with_walls_friction_and_hysteresis():
+    pos, vel, omega, radius = jammed_box()
+    p = params(mu=0.4, mu_wall=0.6, dt_fraction=1 / 40, kl=2e4, skin=0.2)
+    st = State.at_rest(pos, radius, half_width=3.0, side_walls=True)
+    st.vel[:] = vel
+    st.omega[:] = omega
+    sim = Simulation(st, p)
+    ref = ReferenceModel(pos, vel, omega, radius, p.kappa_loading, p.kappa_unloading,
+                         p.kappa_tangential, p.friction, p.wall_friction, p.dt, half_width=3.0)
+    loaded = 0   # most contacts seen at once with a stretched tangential spring
+    for _ in range(30):
+        sim.run(10)
+        for _ in range(10):
+            ref.step()
+        loaded = max(loaded, sum(h[0] != 0.0 for h in ref.pairs.values()))
+    assert sim.rebuilds > 1, "the test should cross neighbour-list rebuilds"
+    assert loaded > 15, "the test should have many frictional contacts"
+    scale = np.abs(ref.pos).max()
+    np.testing.assert_allclose(st.pos, ref.pos, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(st.vel, ref.vel, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(st.omega, ref.omega, rtol=0, atol=1e-7)
+    keys, xi, dmax = sim.contact_rows()
+    n = st.n
+    got = {(int(k) // n, int(k) % n): (x, d) for k, x, d in zip(keys, xi, dmax)}
+    assert set(got) == set(ref.pairs)
+    for key, (x, d) in got.items():
+        assert abs(x - ref.pairs[key][0]) < 1e-12 and abs(d - ref.pairs[key][1]) < 1e-12
