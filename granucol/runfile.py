@@ -18,7 +18,6 @@ name is always a finished one.
 from __future__ import annotations
 
 import getpass
-import json
 import os
 from pathlib import Path
 
@@ -251,6 +250,3 @@ def _plain(v):
         return v.tolist()
     return v
 
-
-def dumps_parameters(d: dict) -> str:
-    return json.dumps(d, sort_keys=True)
