@@ -1,4 +1,4 @@
-"""Command line: granucol prepare | collapse | analyze.
+"""Command line: granucol prepare | collapse | analyze | verify.
 
 Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
 2 bad input (config, file, arguments). Heavy imports happen inside the handlers so that
@@ -18,6 +18,7 @@ EXAMPLES = """examples:
   granucol collapse configs/quick.toml     remove the walls, run to arrest (writes quick.h5)
   granucol analyze configs/quick.h5        height, spread and energies
   granucol analyze configs/quick.h5 --json --plot figures/
+  granucol verify --plot docs/figures      verification cases against analytic results
 """
 
 
@@ -54,6 +55,27 @@ def _analyze(args):
     return 0
 
 
+def _verify(args):
+    from . import verify
+    try:
+        checks, data = verify.run_all(args.case or None)
+    except ValueError as exc:
+        raise GranucolError(str(exc)) from None
+    passed = all(c.passed for c in checks)
+    figures = []
+    if args.plot:
+        from .plotting import write_verification_figures
+        figures = [str(p) for p in write_verification_figures(data, args.plot)]
+    if args.json:
+        print(json.dumps({"cases": [c.as_dict() for c in checks], "passed": passed,
+                          "figures": figures}, indent=2))
+    else:
+        print(verify.format_table(checks))
+        for p in figures:
+            print(f"figure: {p}")
+    return 0 if passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="granucol", description="DEM simulation of the collapse of a 2D granular column.",
@@ -84,6 +106,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--plot", metavar="DIR", help="write Figures 1 and 2 as PNG into DIR")
     p.set_defaults(func=_analyze)
+
+    p = sub.add_parser("verify", help="run the verification cases against analytic results",
+                       description="Impacts, rolling, an elastic gas and resting stacks through "
+                                   "the same kernels and driver as a collapse, each compared "
+                                   "with its analytic result. Exit 0 when all pass, 1 otherwise.")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--plot", metavar="DIR", help="write the figures of cases 2, 4 and 7 into DIR")
+    p.add_argument("--case", action="append", metavar="NAME",
+                   help="run only this case (repeatable): elastic, restitution, unequal, "
+                        "oblique, spin, rolling, gas, resting")
+    p.set_defaults(func=_verify)
     return parser
 
 

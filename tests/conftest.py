@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from granucol.model import ModelParameters, collision_time
+from granucol.verify import scene_parameters
 
 KL = 6.91e5
 
@@ -10,12 +10,8 @@ KL = 6.91e5
 def params(eps=0.75, mu=0.5, mu_wall=None, kl=KL, dt_fraction=1 / 50, m_eff=0.5,
            gravity=1.0, skin=0.3, kt_ratio=2 / 7):
     """ModelParameters for hand-built scenes; dt = dt_fraction * t_c(m_eff)."""
-    ku = kl / eps ** 2
-    tc = collision_time(m_eff, kl, ku)
-    return ModelParameters(kappa_loading=kl, kappa_unloading=ku, kappa_tangential=kt_ratio * kl,
-                           friction=mu, wall_friction=mu if mu_wall is None else mu_wall,
-                           restitution=eps, collision_time=tc, dt=dt_fraction * tc,
-                           neighbor_skin=skin, gravity=gravity)
+    return scene_parameters(eps=eps, mu=mu, mu_wall=mu_wall, kl=kl, m_eff=m_eff,
+                            dt_fraction=dt_fraction, gravity=gravity, kt_ratio=kt_ratio, skin=skin)
 
 
 def jammed_box(n=40, seed=3, half_width=3.0):
