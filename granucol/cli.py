@@ -114,7 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--plot", metavar="DIR", help="write the figures of cases 2, 4 and 7 into DIR")
     p.add_argument("--case", action="append", metavar="NAME",
-                   help="run only this case (repeatable): elastic, restitution, unequal, "
+                   help="run only this case (repeatable): elastic, restitution, repeated, unequal, "
                         "oblique, spin, rolling, gas, resting")
     p.set_defaults(func=_verify)
     return parser

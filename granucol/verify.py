@@ -248,6 +248,41 @@ def case_restitution_sweep(rows=None):
     return checks
 
 
+def case_repeated_impacts(n_impacts=6):
+    """Two equal disks between the side walls, no gravity, meeting head-on: they bounce off
+    each other, then off the walls, then off each other again... Every impact, first or
+    repeated, returns eps of the incoming speed, which holds only if the contact history
+    (delta_max, the spring) is cleared when a contact opens; after the last separation the
+    history table holds no disk-disk rows."""
+    eps, v0 = 0.75, 1.0
+    p = scene_parameters(eps=eps, m_eff=0.5)
+    gap = 0.005
+    st = State.at_rest(np.array([[-0.5 - gap, 5.0], [0.5 + gap, 5.0]]), np.array([0.5, 0.5]),
+                       half_width=1.0 + 3 * gap, side_walls=True)
+    st.vel[0, 0], st.vel[1, 0] = v0 / 2, -v0 / 2
+    sim = Simulation(st, p)
+    speeds = [abs(st.vel[1, 0])]
+    free = True
+    while len(speeds) <= n_impacts and st.time < 10.0:
+        sim.run(1)
+        touching = bool(np.any(st.force[1] != 0.0))
+        if free and touching:
+            free = False
+        elif not free and not touching:
+            free = True
+            speeds.append(abs(st.vel[1, 0]))
+    sim.run(2)
+    inp = {"eps": eps, "v0": v0, "wall gap": gap, "dt/t_c": 1 / 200}
+    name = "2b repeated impacts, pair and walls"
+    checks = [Check(name, f"impact {k} ({'pair' if k % 2 else 'walls'}): speed ratio",
+                    speeds[k] / speeds[k - 1], eps, dt2_tolerance(1 / 200), inp)
+              for k in range(1, len(speeds))]
+    checks.append(Check(name, "impacts seen", float(len(speeds) - 1), float(n_impacts), 0.0, inp))
+    checks.append(Check(name, "live disk-disk history rows after separation",
+                        float(sim.contact_rows()[0].size), 0.0, 0.0, inp, scale=1.0))
+    return checks
+
+
 # -- case 3 ----------------------------------------------------------------------------------
 def case_unequal_disks():
     """Size ratio 2 and 10, density ratio 1 and 1000: momentum conserved, rebound of the
@@ -418,21 +453,29 @@ def case_sliding_to_rolling():
     r = st.radius[0]
     t_roll = v0 / (3 * mu)
     slip_prev, t_prev, t_stop = v0, 0.0, math.nan
+    late_v, late_w = [], []
     while st.time < 2 * t_roll:
         sim.run(1)
         slip = st.vel[0, 0] + st.omega[0] * r
         if math.isnan(t_stop) and slip <= 0.0:
             t_stop = _crossing(t_prev, slip_prev, st.time, slip)
         slip_prev, t_prev = slip, st.time
+        if st.time > 1.5 * t_roll:
+            late_v.append(st.vel[0, 0])
+            late_w.append(-st.omega[0] * r)
     e = sim.energies()
     inp = {"v0": v0, "mu": mu, "dt/t_c": 1 / 50}
     name = "6 sliding disk starts rolling"
     ke0 = 0.5 * st.mass[0] * v0 ** 2
     lost = ke0 - e.kinetic - e.rotational - e.elastic
     return [
-        Check(name, "time rolling starts", t_stop, t_roll, 1e-3, inp),
-        Check(name, "velocity when rolling / v0", float(st.vel[0, 0]) / v0, 2 / 3, 1e-3, inp),
-        Check(name, "omega r when rolling / v0", float(-st.omega[0] * r) / v0, 2 / 3, 1e-3, inp),
+        Check(name, "time rolling starts", t_stop, t_roll, 2 * p.dt / t_roll, inp),  # 2 steps
+        # once stuck, the tangential spring rings undamped around the rolling state, at
+        # ~1e-3 of v0: compare the means over the last quarter of the run
+        Check(name, "mean velocity when rolling / v0", float(np.mean(late_v)) / v0, 2 / 3,
+              1e-4, inp),
+        Check(name, "mean omega r when rolling / v0", float(np.mean(late_w)) / v0, 2 / 3,
+              1e-4, inp),
         Check(name, "friction work / E_k0", e.dissipated_friction / ke0, lost / ke0, 1e-4, inp),
     ]
 
@@ -528,6 +571,7 @@ def case_resting_stack(n_stack=5, n_collision_times=1000):
 CASES = {
     "elastic": case_elastic_impact,
     "restitution": case_restitution_sweep,
+    "repeated": case_repeated_impacts,
     "unequal": case_unequal_disks,
     "oblique": case_oblique_impact,
     "spin": case_spin_impacts,
