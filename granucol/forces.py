@@ -89,68 +89,117 @@ def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
     return -fn * wnx - ft * wny, -fn * wny + ft * wnx, li * ft, hyst, fric, e_n + e_t
 
 
-@njit(cache=True, parallel=True)
-def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                  pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
-                  wall_xi, wall_dmax, side_walls, half_width,
-                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
-                  force, torque, diss_hyst, diss_fric, elastic):
-    """Total force and torque on every disk: gravity, then its pairs in partner order, then
-    the floor and (if side_walls) the two walls at x = -/+ half_width. Pair losses and stored
-    energy are split half-and-half between the two disks. diss_hyst and diss_fric
-    accumulate (cumulative per disk); elastic is overwritten."""
-    for i in prange(pos.shape[0]):
-        fx = 0.0
-        fy = -mass[i] * gravity
-        tq = 0.0
-        eh = 0.0
-        ef = 0.0
-        es = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            p = nbr_pair[k]
-            if nbr_list[k] > i:
-                fx += pair_fx[p]
-                fy += pair_fy[p]
-                tq += pair_ti[p]
-            else:
-                fx -= pair_fx[p]
-                fy -= pair_fy[p]
-                tq += pair_tj[p]
-            eh += 0.5 * pair_hyst[p]
-            ef += 0.5 * pair_fric[p]
-            es += 0.5 * pair_stored[p]
-        r = radius[i]
-        wfx, wfy, wtq, h, f, s = _wall_contact(i, FLOOR, 0.0, -1.0, r - pos[i, 1], vel, omega,
-                                               radius, wall_xi, wall_dmax, k_load, k_unload,
-                                               k_tan, mu_wall, dt_slip)
+@njit(cache=True, inline="always")
+def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
+                pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                wall_xi, wall_dmax, side_walls, half_width,
+                k_load, k_unload, k_tan, mu_wall, gravity, dt_slip):
+    """Total force and torque on disk i: gravity, then its pairs in partner order, then the
+    floor and (if side_walls) the two walls at x = -/+ half_width. Pair losses and stored
+    energy are split half-and-half between the two disks. Updates disk i's wall history.
+    Returns (fx, fy, torque, hysteresis loss, friction work, stored energy)."""
+    fx = 0.0
+    fy = -mass[i] * gravity
+    tq = 0.0
+    eh = 0.0
+    ef = 0.0
+    es = 0.0
+    for k in range(nbr_start[i], nbr_start[i + 1]):
+        p = nbr_pair[k]
+        if nbr_list[k] > i:
+            fx += pair_fx[p]
+            fy += pair_fy[p]
+            tq += pair_ti[p]
+        else:
+            fx -= pair_fx[p]
+            fy -= pair_fy[p]
+            tq += pair_tj[p]
+        eh += 0.5 * pair_hyst[p]
+        ef += 0.5 * pair_fric[p]
+        es += 0.5 * pair_stored[p]
+    r = radius[i]
+    wfx, wfy, wtq, h, f, s = _wall_contact(i, FLOOR, 0.0, -1.0, r - pos[i, 1], vel, omega,
+                                           radius, wall_xi, wall_dmax, k_load, k_unload,
+                                           k_tan, mu_wall, dt_slip)
+    fx += wfx
+    fy += wfy
+    tq += wtq
+    eh += h
+    ef += f
+    es += s
+    if side_walls:
+        wfx, wfy, wtq, h, f, s = _wall_contact(i, LEFT, -1.0, 0.0, r - (pos[i, 0] + half_width),
+                                               vel, omega, radius, wall_xi, wall_dmax, k_load,
+                                               k_unload, k_tan, mu_wall, dt_slip)
         fx += wfx
         fy += wfy
         tq += wtq
         eh += h
         ef += f
         es += s
-        if side_walls:
-            wfx, wfy, wtq, h, f, s = _wall_contact(i, LEFT, -1.0, 0.0, r - (pos[i, 0] + half_width),
-                                                   vel, omega, radius, wall_xi, wall_dmax, k_load,
-                                                   k_unload, k_tan, mu_wall, dt_slip)
-            fx += wfx
-            fy += wfy
-            tq += wtq
-            eh += h
-            ef += f
-            es += s
-            wfx, wfy, wtq, h, f, s = _wall_contact(i, RIGHT, 1.0, 0.0, r - (half_width - pos[i, 0]),
-                                                   vel, omega, radius, wall_xi, wall_dmax, k_load,
-                                                   k_unload, k_tan, mu_wall, dt_slip)
-            fx += wfx
-            fy += wfy
-            tq += wtq
-            eh += h
-            ef += f
-            es += s
+        wfx, wfy, wtq, h, f, s = _wall_contact(i, RIGHT, 1.0, 0.0, r - (half_width - pos[i, 0]),
+                                               vel, omega, radius, wall_xi, wall_dmax, k_load,
+                                               k_unload, k_tan, mu_wall, dt_slip)
+        fx += wfx
+        fy += wfy
+        tq += wtq
+        eh += h
+        ef += f
+        es += s
+    return fx, fy, tq, eh, ef, es
+
+
+@njit(cache=True, parallel=True)
+def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
+                  pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                  wall_xi, wall_dmax, side_walls, half_width,
+                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
+                  force, torque, diss_hyst, diss_fric, elastic):
+    """Total force and torque on every disk (see _disk_force). diss_hyst and diss_fric
+    accumulate (cumulative per disk); elastic is overwritten."""
+    for i in prange(pos.shape[0]):
+        fx, fy, tq, eh, ef, es = _disk_force(
+            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_fx, pair_fy,
+            pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored, wall_xi, wall_dmax,
+            side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip)
         force[i, 0] = fx
         force[i, 1] = fy
         torque[i] = tq
         diss_hyst[i] += eh
         diss_fric[i] += ef
         elastic[i] = es
+
+
+@njit(cache=True, parallel=True)
+def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
+                nbr_pair, pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                wall_xi, wall_dmax, side_walls, half_width,
+                k_load, k_unload, k_tan, mu_wall, gravity, dt,
+                force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2):
+    """gather_forces fused with the closing half kick of this step and, if drift, the
+    opening half kick and drift of the next one (disp2[i] = |x_i - ref_pos_i|^2 then).
+    The arithmetic is the same, operation for operation, as the separate kernels."""
+    h = 0.5 * dt
+    for i in prange(pos.shape[0]):
+        fx, fy, tq, eh, ef, es = _disk_force(
+            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_fx, pair_fy,
+            pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored, wall_xi, wall_dmax,
+            side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt)
+        force[i, 0] = fx
+        force[i, 1] = fy
+        torque[i] = tq
+        diss_hyst[i] += eh
+        diss_fric[i] += ef
+        elastic[i] = es
+        vel[i, 0] += fx * inv_mass[i] * h
+        vel[i, 1] += fy * inv_mass[i] * h
+        omega[i] += tq * inv_inertia[i] * h
+        if drift:
+            vel[i, 0] += fx * inv_mass[i] * h
+            vel[i, 1] += fy * inv_mass[i] * h
+            omega[i] += tq * inv_inertia[i] * h
+            pos[i, 0] += vel[i, 0] * dt
+            pos[i, 1] += vel[i, 1] * dt
+            dx = pos[i, 0] - ref_pos[i, 0]
+            dy = pos[i, 1] - ref_pos[i, 1]
+            disp2[i] = dx * dx + dy * dy

@@ -9,7 +9,7 @@ after the drift, and the caller rebuilds the list and calls ``complete_step``.
 import numpy as np
 from numba import njit, prange
 
-from .forces import gather_forces, pair_forces
+from .forces import gather_forces, gather_kick, pair_forces
 
 
 @njit(cache=True, parallel=True)
@@ -25,16 +25,6 @@ def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_po
         dx = pos[i, 0] - ref_pos[i, 0]
         dy = pos[i, 1] - ref_pos[i, 1]
         disp2[i] = dx * dx + dy * dy
-
-
-@njit(cache=True, parallel=True)
-def kick(vel, omega, force, torque, inv_mass, inv_inertia, dt):
-    """v += F/m dt/2, omega += T/I dt/2."""
-    h = 0.5 * dt
-    for i in prange(vel.shape[0]):
-        vel[i, 0] += force[i, 0] * inv_mass[i] * h
-        vel[i, 1] += force[i, 1] * inv_mass[i] * h
-        omega[i] += torque[i] * inv_inertia[i] * h
 
 
 @njit(cache=True)
@@ -57,27 +47,52 @@ def compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt_sli
 
 
 @njit(cache=True)
+def _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                      ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
+                      drift):
+    """Pair forces, then the fused gather + closing kick (+ next opening kick and drift)."""
+    nbr_start, nbr_list, nbr_pair = nbr
+    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = pairs
+    wall_xi, wall_dmax, side_walls, half_width = walls
+    k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
+    pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
+                dt, pfx, pfy, pti, ptj, ph, pf, ps)
+    gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
+                nbr_pair, pfx, pfy, pti, ptj, ph, pf, ps, wall_xi, wall_dmax, side_walls,
+                half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt,
+                force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2)
+
+
+@njit(cache=True)
 def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
             ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
     """Run up to n_steps velocity Verlet steps. Returns (completed steps, rebuild_needed);
-    when rebuild_needed, one more step has been drifted and awaits ``complete_step``."""
+    when rebuild_needed, one more step has been drifted and awaits ``complete_step``.
+
+    Two parallel regions per step: the pair forces, and the per-disk gather fused with the
+    closing kick of this step and the opening kick and drift of the next (the last step of
+    the call stops after its closing kick, so velocities are at full steps on return)."""
     dt = prm[6]
     quarter_skin2 = 0.25 * prm[7] * prm[7]
+    if n_steps == 0:
+        return 0, False
+    kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_pos, disp2)
+    if disp2.max() > quarter_skin2:
+        return 0, True
     for s in range(n_steps):
-        kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_pos, disp2)
-        if disp2.max() > quarter_skin2:
-            return s, True
-        compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt,
-                       force, torque, diss_hyst, diss_fric, elastic)
-        kick(vel, omega, force, torque, inv_mass, inv_inertia, dt)
+        last = s == n_steps - 1
+        _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                          ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric,
+                          elastic, not last)
+        if not last and disp2.max() > quarter_skin2:
+            return s + 1, True
     return n_steps, False
 
 
 @njit(cache=True)
 def complete_step(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-                  nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
+                  ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
     """Forces and closing half kick of a step whose drift ``advance`` already did."""
-    dt = prm[6]
-    compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt,
-                   force, torque, diss_hyst, diss_fric, elastic)
-    kick(vel, omega, force, torque, inv_mass, inv_inertia, dt)
+    _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                      ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
+                      False)

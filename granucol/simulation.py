@@ -171,7 +171,8 @@ class Simulation:
             if needs_rebuild:
                 self.rebuild()
                 integrate.complete_step(s.pos, s.vel, s.omega, s.force, s.torque, s.radius,
-                                        s.mass, self.inv_mass, self.inv_inertia, self._nbr,
+                                        s.mass, self.inv_mass, self.inv_inertia, self.ref_pos,
+                                        self.disp2, self._nbr,
                                         self._pairs, self._walls(), self._prm, s.diss_hyst,
                                         s.diss_fric, s.elastic)
                 done += 1
