@@ -110,6 +110,8 @@ class Run:
     arrest_extent_change: float = _key(0.05, "d", "... and its centre height and spread changed less than this over arrest_window", _positive)
     arrest_window: float = _key(2.0, "t*", "interval between arrest checks", _positive)
     progress_interval: float = _key(10.0, "s", "wall-clock seconds between progress lines on stderr", _positive)
+    checkpoint_interval: float = _key(0.0, "t*", "simulated time between checkpoints (<output>.checkpoint, for --resume); 0: none on this count", _non_negative)
+    checkpoint_wall_seconds: float = _key(300.0, "s", "wall-clock seconds between checkpoints (whichever of the two comes first); 0: none on this count", _non_negative)
 
 
 @dataclass(frozen=True)
@@ -141,6 +143,10 @@ class Config:
         wf = self.material.wall_friction
         return self.material.friction if wf is None else wf
 
+    def flat(self) -> dict:
+        """Flat {'table.key': value} of every key."""
+        return {f"{name}.{k}": v for name in TABLES for k, v in dataclasses.asdict(getattr(self, name)).items()}
+
     def physics_tables(self) -> dict:
         """Flat {'table.key': value} of every key that determines the settled column
         (compared when a collapse starts from a prepared file)."""
@@ -149,6 +155,9 @@ class Config:
         flat.update({f"run.{k}": getattr(self.run, k) for k in ("seed", "dt_fraction", "neighbor_skin")})
         return flat
 
+
+MAX_STEPS = 2.0 ** 31   # most time steps one stage may need
+MAX_PACKING = math.pi / (2.0 * math.sqrt(3.0))   # densest packing of equal disks
 
 TABLES = {"material": Material, "contact": Contact, "column": Column,
           "prepare": Prepare, "run": Run}
@@ -243,7 +252,10 @@ def _cross_checks(cfg: Config) -> list:
                       f"must be >= contact.stiffness ({cfg.contact.stiffness!r}), else restitution > 1")
     if not cfg.run.output.endswith((".h5", ".hdf5")):
         errors.append(f"run.output = {cfg.run.output!r}: must end in .h5 or .hdf5")
-    from .model import column_geometry  # sizes only; no numba import
+    if col.packing_fraction > MAX_PACKING:
+        errors.append(f"column.packing_fraction = {col.packing_fraction!r}: more disks than fit; "
+                      f"disks cannot pack denser than {MAX_PACKING:.4f} (hexagonal)")
+    from .model import column_geometry, model_parameters, stable_time_step  # no numba import
     try:
         n, r0 = column_geometry(cfg)
         if n < 2:
@@ -252,8 +264,28 @@ def _cross_checks(cfg: Config) -> list:
             errors.append(f"column: the geometry gives N = {n} disks; at most 2000000")
         elif r0 < 1.0 + cfg.material.size_spread:
             errors.append(f"column: the geometry gives R0 = {r0:.3g} d, narrower than the largest disk")
+        elif col.stripes > n:
+            errors.append(f"column.stripes = {col.stripes!r}: more stripes than disks (N = {n})")
     except (ValueError, OverflowError) as exc:
         errors.append(f"column: {exc}")
+        if not errors and not (math.isfinite(r0) and math.isfinite(r0 * col.aspect_ratio)):
+            errors.append(f"column: the geometry gives R0 = {r0:.3g} d, H0 = {r0 * col.aspect_ratio:.3g} d (not finite)")
+    if not errors:
+        prm = model_parameters(cfg)
+        stable = stable_time_step(prm, cfg.material.size_spread)
+        bad = [k for k, v in prm.as_dict().items() if not (math.isfinite(v) and v >= 0)]
+        longest = max(cfg.prepare.max_time, cfg.run.max_time)
+        if bad or not (prm.dt > 0 and stable > 0):
+            errors.append(f"contact.stiffness = {cfg.contact.stiffness!r}, material.restitution = "
+                          f"{cfg.material.restitution!r}: derived {', '.join(bad) or 'time step'} not finite or zero")
+        elif longest / prm.dt > MAX_STEPS:
+            which = "prepare.max_time" if cfg.prepare.max_time >= cfg.run.max_time else "run.max_time"
+            errors.append(f"{which} = {longest!r}: {longest / prm.dt:.3g} steps of {prm.dt:.3g} t*, more than "
+                          f"{MAX_STEPS:.3g}; lower it or contact.stiffness")
+        elif prm.dt > stable:
+            errors.append(f"run.dt_fraction = {cfg.run.dt_fraction!r}: the time step {prm.dt:.3g} t* is above "
+                          f"the stable limit {stable:.3g} t* of the integrator for these springs; "
+                          f"use run.dt_fraction <= {stable / prm.collision_time:.3g}")
     return errors
 
 

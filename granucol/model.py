@@ -59,6 +59,19 @@ def collision_time(m_eff: float, kappa_loading: float, kappa_unloading: float) -
     return 0.5 * math.pi * (math.sqrt(m_eff / kappa_loading) + math.sqrt(m_eff / kappa_unloading))
 
 
+MAX_CONTACTS = 6   # most neighbours a disk of a dense 2D packing touches
+
+
+def stable_time_step(params: ModelParameters, size_spread: float) -> float:
+    """Largest stable time step of velocity Verlet (t*): dt < 2/omega_max, with omega_max an
+    upper estimate of the fastest vibration, a disk of the smallest mass m_min held by
+    MAX_CONTACTS neighbours: omega_max^2 = 2 z (kU + 3 kT) / m_min (unloading normal springs,
+    and tangential springs acting on translation and rotation, 1/m + r^2/I = 3/m)."""
+    m_min = (1.0 - size_spread) ** 2
+    k = params.kappa_unloading + 3.0 * params.kappa_tangential
+    return 2.0 / math.sqrt(2.0 * MAX_CONTACTS * k / m_min)
+
+
 def model_parameters(cfg) -> ModelParameters:
     """Derive kL, kU, kT, t_c and dt from a Config."""
     kl = cfg.contact.stiffness
