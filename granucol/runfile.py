@@ -13,12 +13,20 @@ Layout (lengths in d, times t* = t sqrt(g/d), masses in m, energies in m g d):
   parameters/                 config (the TOML text) and every derived parameter as attributes
   granucol/                   format, stage, results as attributes; state/ the last state
 A run is written to '<name>.partial' and renamed when complete, so a file with the final
-name is always a finished one.
+name is always a finished one. A checkpoint (checkpoint.py) is a copy of the partial file
+with a granucol/checkpoint/ group added.
+
+Format 2 files are written with HDF5 1.10 structures (checksummed metadata) and Fletcher-32
+checksums on every dataset, and the config text's SHA-256 as an attribute, so that a
+flipped bit or a truncation is reported instead of read. Format 1 files (granucol 0.1,
+no checksums) are still read; older or newer formats are refused.
 """
 from __future__ import annotations
 
 import getpass
+import hashlib
 import os
+import shutil
 from pathlib import Path
 
 import h5py
@@ -28,7 +36,9 @@ from . import __version__
 from .errors import GranucolError
 from .simulation import Energies, State
 
-FORMAT = 1
+FORMAT = 2
+READ_FORMATS = (1, 2)   # formats this version reads
+LIBVER = ("v110", "v110")   # HDF5 1.10 file structures: checksummed metadata
 ENERGY_NAMES = ("potential_energy", "kinetic_energy", "rotational_energy", "elastic_energy",
                 "dissipated_hysteresis", "dissipated_friction")
 _ENERGY_FIELDS = ("potential", "kinetic", "rotational", "elastic", "dissipated_hysteresis",
@@ -39,13 +49,22 @@ def partial_path(path: Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
+def config_digest(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _data(group, name, data):
+    """A time-independent dataset with a Fletcher-32 checksum."""
+    return group.create_dataset(name, data=data, fletcher32=True)
+
+
 def _series(group, name, shape, dtype=float, unit=None):
     g = group.create_group(name)
-    g.create_dataset("step", (0,), maxshape=(None,), dtype=np.int64, chunks=(256,))
-    g.create_dataset("time", (0,), maxshape=(None,), dtype=float, chunks=(256,))
+    g.create_dataset("step", (0,), maxshape=(None,), dtype=np.int64, chunks=(256,), fletcher32=True)
+    g.create_dataset("time", (0,), maxshape=(None,), dtype=float, chunks=(256,), fletcher32=True)
     g["time"].attrs["unit"] = "t*"
     v = g.create_dataset("value", (0,) + shape, maxshape=(None,) + shape, dtype=dtype,
-                         chunks=(1,) + shape if shape else (256,))
+                         chunks=(1,) + shape if shape else (256,), fletcher32=True)
     if unit:
         v.attrs["unit"] = unit
     return g
@@ -61,14 +80,15 @@ def _append(group, step, time, value):
 
 
 class RunWriter:
-    """Writes one run file (a prepared column or a collapse) as it goes."""
+    """Writes one run file (a prepared column or a collapse) as it goes, under the name
+    '<name>.partial' until ``finish``."""
 
     def __init__(self, path: Path, stage: str, config_text: str, parameters: dict,
                  state: State):
         self.path = Path(path)
         self.tmp = partial_path(self.path)
         self.tmp.parent.mkdir(parents=True, exist_ok=True)
-        self.f = h5py.File(self.tmp, "w")
+        self.f = h5py.File(self.tmp, "w", libver=LIBVER)
         f = self.f
         h = f.create_group("h5md")
         h.attrs["version"] = np.array([1, 1], dtype=np.int32)
@@ -81,15 +101,16 @@ class RunWriter:
         box.attrs["dimension"] = np.int32(2)
         box.attrs["boundary"] = np.array([b"none", b"none"])
         n = state.n
-        self.position = _series(part, "position", (n, 2), unit="d")
-        self.velocity = _series(part, "velocity", (n, 2), unit="d / t*")
-        self.angular_velocity = _series(part, "angular_velocity", (n,), unit="1 / t*")
-        part.create_dataset("radius", data=state.radius).attrs["unit"] = "d"
-        part.create_dataset("mass", data=state.mass).attrs["unit"] = "m (mass of a disk of diameter d)"
-        part.create_dataset("id", data=np.arange(n, dtype=np.int64))
-        part.create_dataset("stripe", data=state.stripe.astype(np.int32))
+        _series(part, "position", (n, 2), unit="d")
+        _series(part, "velocity", (n, 2), unit="d / t*")
+        _series(part, "angular_velocity", (n,), unit="1 / t*")
+        _data(part, "radius", state.radius).attrs["unit"] = "d"
+        _data(part, "mass", state.mass).attrs["unit"] = "m (mass of a disk of diameter d)"
+        _data(part, "id", np.arange(n, dtype=np.int64))
+        _data(part, "stripe", state.stripe.astype(np.int32))
         obs = f.create_group("observables")
-        self.energy = {name: _series(obs, name, (), unit="m g d") for name in ENERGY_NAMES}
+        for name in ENERGY_NAMES:
+            _series(obs, name, (), unit="m g d")
         prm = f.create_group("parameters")
         prm.create_dataset("config", data=config_text)
         for k, v in parameters.items():
@@ -98,6 +119,33 @@ class RunWriter:
         g.attrs["format"] = FORMAT
         g.attrs["stage"] = stage
         g.attrs["complete"] = False
+        g.attrs["config_sha256"] = config_digest(config_text)
+        self._bind()
+
+    @classmethod
+    def reopen(cls, source: Path, path: Path) -> "RunWriter":
+        """Continue a run from a checkpoint file ``source``: copy it to '<path>.partial' and
+        open that for appending (the checkpoint group is dropped from the copy)."""
+        self = cls.__new__(cls)
+        self.path = Path(path)
+        self.tmp = partial_path(self.path)
+        shutil.copyfile(source, self.tmp)
+        self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
+        if "checkpoint" in self.f["granucol"]:
+            del self.f["granucol/checkpoint"]
+        self._bind()
+        return self
+
+    def _bind(self):
+        part = self.f["particles/all"]
+        self.position = part["position"]
+        self.velocity = part["velocity"]
+        self.angular_velocity = part["angular_velocity"]
+        self.energy = {name: self.f["observables"][name] for name in ENERGY_NAMES}
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.position["step"].shape[0])
 
     def append_frame(self, state: State, energies: Energies):
         """One trajectory frame and one row of every energy."""
@@ -110,6 +158,15 @@ class RunWriter:
 
     def flush(self):
         self.f.flush()
+
+    def suspend(self):
+        """Close the partial file (a complete, consistent HDF5 file on disk, for copying)."""
+        self.f.close()
+
+    def resume(self):
+        """Open the partial file again after ``suspend``."""
+        self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
+        self._bind()
 
     def finish(self, state: State, results: dict):
         """Write the final state and results, close, and move the file into place."""
@@ -141,7 +198,7 @@ def write_state(group, state: State):
         del group["state"]
     s = group.create_group("state")
     for name in State.ARRAYS:
-        s.create_dataset(name, data=getattr(state, name))
+        _data(s, name, getattr(state, name))
     s.attrs["side_walls"] = bool(state.side_walls)
     s.attrs["half_width"] = float(state.half_width)
     s.attrs["step"] = int(state.step)
@@ -158,10 +215,14 @@ def read_state(group) -> State:
 
 
 class RunFile:
-    """Read access to a finished run file; raises GranucolError for anything else."""
+    """Read access to a finished run file, or with ``checkpoint=True`` to a checkpoint;
+    raises GranucolError for anything else: missing, not HDF5, foreign, a format this
+    version does not read, unfinished, or damaged (truncated, a checksum that does not
+    match, datasets missing or of the wrong shape)."""
 
-    def __init__(self, path):
+    def __init__(self, path, checkpoint: bool = False):
         self.path = Path(path)
+        self.checkpoint = checkpoint
         if not self.path.exists():
             hint = ""
             if partial_path(self.path).exists():
@@ -169,8 +230,8 @@ class RunFile:
             raise GranucolError(f"{self.path}: no such run file{hint}")
         try:
             self.f = h5py.File(self.path, "r")
-        except OSError as exc:
-            raise GranucolError(f"{self.path}: not a readable HDF5 file ({exc})") from None
+        except Exception as exc:  # noqa: BLE001 - h5py raises OSError, sometimes others
+            raise GranucolError(f"{self.path}: not a readable HDF5 file ({_short(exc)})") from None
         try:
             self._check()
         except GranucolError:
@@ -182,14 +243,76 @@ class RunFile:
         try:
             creator = f["h5md/creator"].attrs["name"]
             fmt = int(f["granucol"].attrs["format"])
-        except (KeyError, OSError, ValueError):
+        except Exception:  # noqa: BLE001 - any failure here means: not ours (or damaged)
             raise GranucolError(f"{self.path}: not a granucol run file (no h5md/creator or granucol/ group)") from None
         if creator != "granucol":
             raise GranucolError(f"{self.path}: written by '{creator}', not granucol")
         if fmt > FORMAT:
             raise GranucolError(f"{self.path}: file format {fmt} is newer than this granucol ({FORMAT}); upgrade granucol")
-        if not bool(f["granucol"].attrs.get("complete", False)):
+        if fmt not in READ_FORMATS or (self.checkpoint and fmt != FORMAT):
+            raise GranucolError(f"{self.path}: file format {fmt} is older than this granucol reads "
+                                f"({FORMAT}); run it again with this version")
+        self.format = fmt
+        if self.checkpoint:
+            g = f["granucol"].get("checkpoint")
+            if g is None or not bool(g.attrs.get("complete", False)):
+                raise GranucolError(f"{self.path}: not a complete checkpoint")
+        elif not bool(f["granucol"].attrs.get("complete", False)):
             raise GranucolError(f"{self.path}: the run did not finish (no final state)")
+        try:
+            self._verify()
+        except GranucolError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - whatever HDF5 says about a damaged file
+            raise GranucolError(f"{self.path}: damaged file ({_short(exc)})") from None
+
+    def _verify(self):
+        """Read every dataset and attribute once (checksums) and check the layout."""
+        f = self.f
+        bad = []
+
+        def visit(name, obj):
+            for k in obj.attrs:
+                obj.attrs[k]
+            if isinstance(obj, h5py.Dataset):
+                obj[()]
+        f.visititems(visit)
+        part = f["particles/all"]
+        n = part["radius"].shape[0]
+        frames = part["position/step"].shape[0]
+        want = {"particles/all/mass": (n,), "particles/all/stripe": (n,), "particles/all/id": (n,),
+                "particles/all/position/value": (frames, n, 2),
+                "particles/all/velocity/value": (frames, n, 2),
+                "particles/all/angular_velocity/value": (frames, n)}
+        for series in ["particles/all/" + k for k in ("position", "velocity", "angular_velocity")] + \
+                      ["observables/" + k for k in ENERGY_NAMES]:
+            want[series + "/step"] = want[series + "/time"] = (frames,)
+        for k in ENERGY_NAMES:
+            want[f"observables/{k}/value"] = (frames,)
+        g = self._state_group()
+        k = g["state/contact_keys"].shape if "state/contact_keys" in g else None
+        for name in State.ARRAYS:
+            shape = (n, 2) if name in ("pos", "vel", "force") else (n, 3) if name.startswith("wall_") \
+                else k if name.startswith("contact_") else (n,)
+            want[f"{g.name}/state/{name}"] = shape
+        for key, shape in want.items():
+            if key not in f:
+                bad.append(f"{key} missing")
+            elif shape is not None and f[key].shape != shape:
+                bad.append(f"{key} has shape {f[key].shape}, expected {shape}")
+        if frames == 0:
+            bad.append("no frames")
+        if self.format >= 2 and f["granucol"].attrs.get("config_sha256") != config_digest(self.config_text):
+            bad.append("the config text does not match its checksum")
+        if not bad:
+            st = self.state()
+            if st.n != n:
+                bad.append(f"the state has {st.n} disks, the file {n}")
+        if bad:
+            raise GranucolError(f"{self.path}: damaged file ({'; '.join(bad[:3])})")
+
+    def _state_group(self):
+        return self.f["granucol/checkpoint"] if self.checkpoint else self.f["granucol"]
 
     def __enter__(self):
         return self
@@ -218,10 +341,15 @@ class RunFile:
         return v.decode() if isinstance(v, bytes) else str(v)
 
     def state(self) -> State:
+        """The final state (of a checkpoint: the state at the checkpoint)."""
         try:
-            return read_state(self.f["granucol"])
-        except (KeyError, OSError) as exc:
-            raise GranucolError(f"{self.path}: damaged final state ({exc})") from None
+            return read_state(self._state_group())
+        except Exception as exc:  # noqa: BLE001 - KeyError, OSError, ValueError from h5py
+            raise GranucolError(f"{self.path}: damaged state ({_short(exc)})") from None
+
+    @property
+    def checkpoint_attrs(self) -> dict:
+        return {k: _plain(v) for k, v in self.f["granucol/checkpoint"].attrs.items()}
 
     def energies(self) -> dict:
         """{'time': [F], name: [F] ...} of every energy series (m g d)."""
@@ -239,6 +367,12 @@ class RunFile:
         return {"time": float(p["position/time"][index]), "pos": p["position/value"][index],
                 "vel": p["velocity/value"][index], "omega": p["angular_velocity/value"][index],
                 "radius": p["radius"][()], "stripe": p["stripe"][()], "mass": p["mass"][()]}
+
+
+def _short(exc) -> str:
+    """The first line of an exception's message (HDF5 messages can be long)."""
+    text = str(exc).strip().splitlines()
+    return (text[0] if text else type(exc).__name__)[:200]
 
 
 def _plain(v):

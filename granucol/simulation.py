@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import history, integrate, neighbors
+from .errors import BlowUp
 from .model import ModelParameters
 
 
@@ -130,7 +131,10 @@ class Simulation:
         self.rebuilds += 1
 
     def rebuild(self):
-        """Rebuild the neighbour list now, carrying the contact history over."""
+        """Rebuild the neighbour list now, carrying the contact history over.
+        Raises BlowUp when positions are not finite (the cell grid cannot hold them)."""
+        if not np.isfinite(self.state.pos).all():
+            raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (non-finite positions)")
         keys, xi, dmax = self.contact_rows()
         self._rebuild(keys, xi, dmax)
 
@@ -198,6 +202,22 @@ class Simulation:
             elastic=float(np.sum(s.elastic)),
             dissipated_hysteresis=float(np.sum(s.diss_hyst)),
             dissipated_friction=float(np.sum(s.diss_fric)))
+
+    def max_overlap(self) -> tuple[float, int, int]:
+        """Deepest overlap of any live contact during its life (delta_max), as a fraction of
+        the smaller radius, with the disks involved (j = -1: floor or wall)."""
+        s = self.state
+        pi, pj, _, pdm = self._pairs[:4]
+        best, bi, bj = 0.0, -1, -1
+        if pi.size:
+            frac = pdm / np.minimum(s.radius[pi], s.radius[pj])
+            k = int(np.argmax(frac))
+            best, bi, bj = float(frac[k]), int(pi[k]), int(pj[k])
+        wall = s.wall_dmax.max(axis=1) / s.radius
+        k = int(np.argmax(wall))
+        if wall[k] > best:
+            best, bi, bj = float(wall[k]), k, -1
+        return best, bi, bj
 
     def snapshot(self) -> State:
         """A copy of the state with the contact rows filled in (for files)."""
