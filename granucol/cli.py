@@ -25,7 +25,7 @@ def _prepare(args):
     from .config import load_config
     from .stages import prepare
     cfg = load_config(args.config)
-    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet, resume=args.resume)
     return 0
 
 
@@ -33,7 +33,7 @@ def _collapse(args):
     from .config import load_config
     from .stages import collapse
     cfg = load_config(args.config)
-    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet, resume=args.resume)
     return 0
 
 
@@ -66,7 +66,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Place disks at random between two walls and let them settle "
                                    "under gravity until at rest. Writes <output stem>_prepared.h5.")
     p.add_argument("config", help="TOML config file")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing prepared file")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--overwrite", action="store_true",
+                   help="replace an existing prepared file (and drop an unfinished run's checkpoint)")
+    g.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint (<output>.checkpoint); start when there is none")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_prepare)
 
@@ -74,7 +78,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Start from the prepared column (preparing it first when it "
                                    "is missing), remove the walls, run to arrest or run.max_time.")
     p.add_argument("config", help="TOML config file")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing run file")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--overwrite", action="store_true",
+                   help="replace an existing run file (and drop an unfinished run's checkpoint)")
+    g.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint (<output>.checkpoint); start when there is none")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_collapse)
 

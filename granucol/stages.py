@@ -12,22 +12,37 @@ progress lines) and writes one run file. Stop criteria:
   ``run.arrest_extent_change`` since the previous check, and it gained or lost at most
   max(1, N/1000) disks; the arrest time is that previous check. Loose disks still rolling
   do not hold the run open. Otherwise the run ends at ``run.max_time``.
+
+Runs that survive (see checkpoint.py): a stage writes a checkpoint every
+``run.checkpoint_interval`` t* and/or ``run.checkpoint_wall_seconds`` of wall clock, and on
+SIGINT/SIGTERM (then exits, saying how to resume); ``resume=True`` continues from the last
+checkpoint and ends bit-identical to an uninterrupted run: every decision a stage takes is
+either a function of the step or kept in its ``memo`` dict, which checkpoints save. A
+``Guard`` stops runs that blow up (see there).
 """
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
+import tempfile
 import time as _time
 from pathlib import Path
 
 import numpy as np
 
 from . import analysis
+from . import checkpoint
+from .checkpoint import Checkpointer, checkpoint_path
 from .config import Config, config_from_text
-from .errors import GranucolError, SimulationError
+from .errors import BlowUp, GranucolError, Interrupted, SimulationError
 from .model import column_geometry, model_parameters, si_scales
 from .runfile import RunFile, RunWriter, partial_path
 from .simulation import Simulation, State
+
+MAX_OVERLAP = 0.2      # a contact deeper than this fraction of the smaller radius is a blow-up
+ENERGY_MARGIN = 0.05   # fraction of the energy above the floor that kinetic energy may exceed
 
 
 def log(msg: str):
@@ -56,25 +71,98 @@ def place_disks(n: int, half_width: float, size_spread: float, pitch: float, rng
     return np.column_stack([x, y]), 0.5 * diam
 
 
-def _refuse_overwrite(path: Path, overwrite: bool, what: str):
-    if path.exists() and not overwrite:
-        raise GranucolError(f"{path}: {what} exists already; pass --overwrite to replace it")
+def _preflight(cfg: Config, out: Path, overwrite: bool, resume: bool, what: str, command: str):
+    """Checks made before any work: existing files, an unfinished run, a writable place."""
+    ck = checkpoint_path(out)
+    if out.exists() and not overwrite and not resume:
+        raise GranucolError(f"{out}: {what} exists already; pass --overwrite to replace it")
+    if ck.exists() and not overwrite and not resume:
+        raise GranucolError(f"{ck}: an unfinished run's checkpoint exists; continue it with "
+                            f"'granucol {command} {cfg.source} --resume' or pass --overwrite to start again")
+    where = f"{cfg.source}: run.output = {cfg.run.output!r}" if cfg.source else f"run.output = {cfg.run.output!r}"
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        probe = partial_path(path)
-        with open(probe, "ab"):
-            pass
+        if out.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".probe", dir=out.parent)
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
-        raise GranucolError(f"{path}: cannot write here ({exc.strerror})") from None
+        raise GranucolError(f"{where}: cannot write {out} ({exc.strerror or exc})") from None
+    if overwrite and not resume:
+        Checkpointer(ck, "").discard()
+
+
+class _Signals:
+    """While active, SIGINT and SIGTERM only set ``signum``; the Stepper then finishes the
+    steps under way, writes a checkpoint and stops."""
+
+    def __enter__(self):
+        self.signum, self._old = None, {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handle)
+            except ValueError:   # not the main thread: leave signals alone
+                pass
+        return self
+
+    def _handle(self, signum, frame):
+        self.signum = signum
+
+    def __exit__(self, *exc):
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+class Guard:
+    """Stops a run whose numbers went bad, with what went wrong and what to change.
+
+    Checked after every batch of steps (at most 0.25 t*): (1) every position, velocity,
+    angular velocity, force and torque finite; (2) no live contact deeper (over its life)
+    than MAX_OVERLAP = 0.2 of the smaller radius (of the disk's radius against floor/walls);
+    (3) kinetic energy (translational + rotational) at most what gravity can supply: the
+    mechanical energy at the start of the stage (potential + kinetic + elastic) minus the
+    potential energy now, plus ENERGY_MARGIN = 5 % of the start energy above the floor.
+    """
+
+    def __init__(self, sim: Simulation, cfg: Config, e_ref: float = None):
+        self.sim, self.cfg = sim, cfg
+        s = sim.state
+        e = sim.energies()
+        self.e_ref = (e.potential + e.kinetic + e.rotational + e.elastic) if e_ref is None else e_ref
+        self.e_floor = float(np.sum(s.mass * sim.params.gravity * s.radius))
+
+    def check(self):
+        s, cfg = self.sim.state, self.cfg
+        advice = (f"lower run.dt_fraction (now {cfg.run.dt_fraction:g}) or raise contact.stiffness "
+                  f"(now {cfg.contact.stiffness:g})")
+        for name in ("pos", "vel", "omega", "force", "torque"):
+            if not np.isfinite(getattr(s, name)).all():
+                raise BlowUp(f"the run blew up at t* = {s.time:.3f} (non-finite {name}): {advice}")
+        frac, i, j = self.sim.max_overlap()
+        if not frac <= MAX_OVERLAP:
+            other = f"disk {j}" if j >= 0 else "the floor or a wall"
+            raise BlowUp(f"at t* = {s.time:.3f} disk {i} and {other} overlap by {frac:.2f} of the "
+                         f"radius, more than {MAX_OVERLAP:g}: the contacts are too soft for the load or "
+                         f"the steps too long: {advice}")
+        e = self.sim.energies()
+        kinetic = e.kinetic + e.rotational
+        supply = self.e_ref - e.potential + ENERGY_MARGIN * (self.e_ref - self.e_floor)
+        if not kinetic <= supply:
+            raise BlowUp(f"at t* = {s.time:.3f} the kinetic energy {kinetic:.4g} m g d exceeds what "
+                         f"gravity can supply ({supply:.4g} m g d): the integration is unstable: {advice}")
 
 
 class Stepper:
-    """Runs a Simulation to a step limit, calling event handlers at fixed step intervals
-    and printing progress lines every ``progress_seconds`` of wall clock."""
+    """Runs a Simulation to a step limit, calling event handlers at fixed step intervals,
+    checking it with a Guard, writing checkpoints and printing progress lines every
+    ``progress_seconds`` of wall clock."""
 
-    def __init__(self, sim: Simulation, label: str, progress_seconds: float, quiet=False):
+    def __init__(self, sim: Simulation, label: str, progress_seconds: float, quiet=False,
+                 guard: Guard = None, session: "_Session" = None):
         self.sim, self.label = sim, label
         self.progress_seconds, self.quiet = progress_seconds, quiet
+        self.guard, self.session = guard, session
         self.events = []   # [interval_steps, handler]
         self.started = _time.perf_counter()
 
@@ -89,13 +177,19 @@ class Stepper:
         last_print = _time.perf_counter()
         start_step = st.step
         progress_steps = max(int(round(0.25 / sim.params.dt)), 1)
+        ses = self.session
+        ck_steps = ses.checkpoint_steps if ses else 0
         while st.step < max_steps:
-            intervals = [iv for iv, _ in self.events] + [progress_steps]
+            intervals = [iv for iv, _ in self.events] + [progress_steps] + ([ck_steps] if ck_steps else [])
             nxt = min(min((st.step // iv + 1) * iv for iv in intervals), max_steps)
             sim.run(nxt - st.step)
+            if self.guard:
+                self.guard.check()
             for iv, handler in self.events:
                 if st.step % iv == 0 and handler():
                     return True
+            if ses:
+                ses.after_batch(ck_steps and st.step % ck_steps == 0)
             now = _time.perf_counter()
             if not self.quiet and now - last_print >= self.progress_seconds:
                 rate = (st.step - start_step) * st.n / (now - self.started)
@@ -111,11 +205,69 @@ class Stepper:
         return _time.perf_counter() - self.started
 
 
-def _check_finite(sim: Simulation, e):
-    if not all(math.isfinite(v) for v in (e.potential, e.kinetic, e.rotational)):
-        raise SimulationError(
-            f"the run blew up at t* = {sim.state.time:.3f} (non-finite energy): lower "
-            f"run.dt_fraction or contact.stiffness")
+class _Session:
+    """What prepare and collapse share: the run file being written, its checkpoints, signal
+    handling, and failures turned into messages that say what is kept and how to go on."""
+
+    def __init__(self, cfg: Config, out: Path, stage: str, command: str, params):
+        self.cfg, self.out, self.command = cfg, out, command
+        self.ckpt = Checkpointer(checkpoint_path(out), stage)
+        iv = cfg.run.checkpoint_interval
+        self.checkpoint_steps = max(int(round(iv / params.dt)), 1) if iv > 0 else 0
+        self.wall = cfg.run.checkpoint_wall_seconds
+        self.last_wall = _time.monotonic()
+        self.signals = None
+        self.save = None     # callable writing a checkpoint, set by the stage
+
+    @property
+    def resume_hint(self) -> str:
+        return f"'granucol {self.command} {self.cfg.source or '<config>'} --resume'"
+
+    def kept(self) -> str:
+        if self.ckpt.path.exists():
+            return f"the last good checkpoint {self.ckpt.path} is kept ({self.resume_hint} continues from it)"
+        return "no checkpoint had been written"
+
+    def after_batch(self, due: bool):
+        now = _time.monotonic()
+        if self.wall > 0 and now - self.last_wall >= self.wall:
+            due = True
+        signum = self.signals.signum if self.signals else None
+        if due or signum:
+            self.save()
+            self.last_wall = _time.monotonic()
+        if signum:
+            name = signal.Signals(signum).name
+            raise Interrupted(f"interrupted by {name} at t* = {self.save_time:.3f}: checkpoint written to "
+                              f"{self.ckpt.path}; continue with {self.resume_hint}", signum)
+
+    @property
+    def save_time(self) -> float:
+        return self.ckpt.last_time if self.ckpt.last_time is not None else math.nan
+
+    def failed(self, exc: BaseException) -> BaseException:
+        """The exception to raise for a failure while running."""
+        if isinstance(exc, Interrupted):
+            return exc
+        if isinstance(exc, BlowUp) and "run.dt_fraction" not in str(exc):
+            exc = BlowUp(f"{exc}: lower run.dt_fraction (now {self.cfg.run.dt_fraction:g}) or raise "
+                         f"contact.stiffness (now {self.cfg.contact.stiffness:g})")
+        if isinstance(exc, SimulationError):
+            return type(exc)(f"{exc}; {self.kept()}")
+        if isinstance(exc, (OSError, RuntimeError)):
+            lines = str(exc).strip().splitlines()
+            reason = getattr(exc, "strerror", None) or (lines[0][:200] if lines else type(exc).__name__)
+            return SimulationError(f"{self.out}: writing the run failed ({reason}); "
+                                   f"is the disk full? {self.kept()}")
+        return exc
+
+
+def _finish_early(out: Path, quiet: bool, label: str) -> Path:
+    """--resume when the file is there already: nothing to do."""
+    Checkpointer(checkpoint_path(out), "").discard()
+    if not quiet:
+        log(f"[{label}] {out} is complete already; nothing to resume")
+    return out
 
 
 def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
@@ -127,70 +279,104 @@ def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
     return d
 
 
-def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
-    """Settle a column between walls; write <output stem>_prepared.h5 and return its path."""
+def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: bool = False,
+            _command: str = "prepare") -> Path:
+    """Settle a column between walls; write <output stem>_prepared.h5 and return its path.
+    With resume, continue from the last checkpoint (or start when there is none)."""
     out = cfg.prepared_path
-    _refuse_overwrite(out, overwrite, "the prepared column")
+    if resume and out.exists():
+        return _finish_early(out, quiet, "prepare")
+    _preflight(cfg, out, overwrite, resume, "the prepared column", _command)
     params = model_parameters(cfg)
     n, r0 = column_geometry(cfg)
+    ses = _Session(cfg, out, "prepare", _command, params)
+    resumed = checkpoint.load(ses.ckpt.path, "prepare", cfg) if resume and ses.ckpt.path.exists() else None
     rng = np.random.default_rng(cfg.run.seed)
-    pos, radius = place_disks(n, r0, cfg.material.size_spread, cfg.prepare.placement_pitch, rng)
-    state = State.at_rest(pos, radius, half_width=r0, side_walls=True)
-    sim = Simulation(state, params)
     derived = _derived_parameters(cfg, params, n, r0)
-    if not quiet:
+    if resumed:
+        state, memo = resumed.state, resumed.memo
+        rng.bit_generator.state = resumed.rng_state
+        if not quiet:
+            log(f"[prepare] resuming from {resumed.path} at t* = {state.time:.2f}")
+    else:
+        if resume and not quiet:
+            log(f"[prepare] no checkpoint at {ses.ckpt.path}: starting from the beginning")
+        pos, radius = place_disks(n, r0, cfg.material.size_spread, cfg.prepare.placement_pitch, rng)
+        state = State.at_rest(pos, radius, half_width=r0, side_walls=True)
+        memo = {"height": math.inf, "wall_seconds": 0.0, "rebuilds": 0}
+    sim = Simulation(state, params)
+    if resumed:
+        sim.rebuilds += int(memo["rebuilds"])
+    if not quiet and not resumed:
         log(f"[prepare] {n} disks between walls at x = +/-{r0:.2f} d; dt = {params.dt:.3g} t* "
             f"(t_c/{1 / cfg.run.dt_fraction:.0f}); settling (at most t* = {cfg.prepare.max_time:g})")
-    writer = RunWriter(out, "prepared", cfg.text, derived, state)
+    writer = None
     try:
-        writer.append_frame(state, sim.energies())
-        stepper = Stepper(sim, "prepare", cfg.run.progress_interval, quiet)
-        last = {"height": math.inf}
+        with _Signals() as sigs:
+            ses.signals = sigs
+            if resumed:
+                writer = RunWriter.reopen(resumed.path, out)
+            else:
+                writer = RunWriter(out, "prepared", cfg.text, derived, state)
+                writer.append_frame(state, sim.energies())
+            guard = Guard(sim, cfg, memo.get("e_ref"))
+            memo["e_ref"] = guard.e_ref
+            wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
+            stepper = Stepper(sim, "prepare", cfg.run.progress_interval, quiet, guard, ses)
 
-        def frame():
-            writer.append_frame(state, sim.energies())
-            writer.flush()
+            def save():
+                memo["rebuilds"] = sim.rebuilds
+                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds),
+                               rng.bit_generator.state)
+            ses.save = save
 
-        def at_rest():
-            e = sim.energies()
-            _check_finite(sim, e)
-            h = analysis.column_height(state.pos, state.radius, r0)
-            ke = (e.kinetic + e.rotational) / n
-            settled = ke < cfg.prepare.rest_kinetic_energy and abs(h - last["height"]) < cfg.prepare.rest_height_change
-            last["height"] = h
-            return settled
+            def frame():
+                writer.append_frame(state, sim.energies())
+                writer.flush()
 
-        stepper.every(cfg.prepare.output_interval, frame)
-        stepper.every(cfg.prepare.check_interval, at_rest)
-        settled = stepper.run(int(math.ceil(cfg.prepare.max_time / params.dt)))
-        if not settled:
-            raise SimulationError(
-                f"the column did not come to rest within prepare.max_time = {cfg.prepare.max_time:g} t*; "
-                f"raise prepare.max_time or prepare.rest_kinetic_energy")
-        h0 = analysis.column_height(state.pos, state.radius, r0)
-        state.stripe = analysis.stripes(state.pos, h0, cfg.column.stripes)
-        writer.f["particles/all/stripe"][...] = state.stripe
-        writer.append_frame(state, sim.energies()) if state.step % max(int(round(cfg.prepare.output_interval / params.dt)), 1) else None
-        results = {"initial_height": h0, "aspect_ratio": h0 / r0, "settle_time": state.time,
-                   "wall_seconds": stepper.wall_seconds}
-        for k, v in results.items():
-            writer.f["parameters"].attrs[k] = v
-        writer.finish(sim.snapshot(), results)
-    except BaseException:
-        writer.abandon()
-        raise
+            def at_rest():
+                e = sim.energies()
+                h = analysis.column_height(state.pos, state.radius, r0)
+                ke = (e.kinetic + e.rotational) / n
+                settled = ke < cfg.prepare.rest_kinetic_energy and abs(h - memo["height"]) < cfg.prepare.rest_height_change
+                memo["height"] = h
+                return settled
+
+            stepper.every(cfg.prepare.output_interval, frame)
+            stepper.every(cfg.prepare.check_interval, at_rest)
+            settled = stepper.run(int(math.ceil(cfg.prepare.max_time / params.dt)))
+            if not settled:
+                raise SimulationError(
+                    f"the column did not come to rest within prepare.max_time = {cfg.prepare.max_time:g} t*; "
+                    f"raise prepare.max_time or prepare.rest_kinetic_energy")
+            h0 = analysis.column_height(state.pos, state.radius, r0)
+            state.stripe = analysis.stripes(state.pos, h0, cfg.column.stripes)
+            writer.f["particles/all/stripe"][...] = state.stripe
+            if state.step % max(int(round(cfg.prepare.output_interval / params.dt)), 1):
+                writer.append_frame(state, sim.energies())
+            wall = wall_before + stepper.wall_seconds
+            results = {"initial_height": h0, "aspect_ratio": h0 / r0, "settle_time": state.time,
+                       "wall_seconds": wall}
+            for k, v in results.items():
+                writer.f["parameters"].attrs[k] = v
+            writer.finish(sim.snapshot(), results)
+    except BaseException as exc:
+        if writer is not None:
+            writer.abandon()
+        raise ses.failed(exc) from None
+    ses.ckpt.discard()
     if not quiet:
         log(f"[prepare] settled at t* = {state.time:.1f}: H0 = {h0:.2f} d, R0 = {r0:.2f} d, "
-            f"a = {h0 / r0:.3f}; {stepper.wall_seconds:.1f} s; wrote {out}")
+            f"a = {h0 / r0:.3f}; {wall:.1f} s; wrote {out}")
     return out
 
 
-def _load_prepared(cfg: Config, quiet: bool) -> tuple[State, dict]:
+def _load_prepared(cfg: Config, quiet: bool, resume: bool = False, overwrite: bool = False) -> tuple[State, dict]:
     path = cfg.prepared_path
     if not path.exists():
         if not quiet:
             log(f"[collapse] no prepared column at {path}: preparing it first")
-        prepare(cfg, quiet=quiet)
+        prepare(cfg, overwrite=overwrite, quiet=quiet, resume=resume, _command="collapse")
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
@@ -204,68 +390,95 @@ def _load_prepared(cfg: Config, quiet: bool) -> tuple[State, dict]:
         return pf.state(), pf.parameters
 
 
-def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
-    """Remove the walls of the prepared column and run until the deposit is at rest."""
+def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: bool = False) -> Path:
+    """Remove the walls of the prepared column and run until the deposit is at rest.
+    With resume, continue from the last checkpoint (of the collapse, else of the preparation)."""
     out = cfg.output_path
-    _refuse_overwrite(out, overwrite, "the run file")
-    state, prep = _load_prepared(cfg, quiet)
+    if resume and out.exists():
+        return _finish_early(out, quiet, "collapse")
+    _preflight(cfg, out, overwrite, resume, "the run file", "collapse")
     params = model_parameters(cfg)
+    ses = _Session(cfg, out, "collapse", "collapse", params)
+    resumed = checkpoint.load(ses.ckpt.path, "collapse", cfg) if resume and ses.ckpt.path.exists() else None
+    if resumed:
+        state, memo, prep = resumed.state, resumed.memo, resumed.parameters
+        sim = Simulation(state, params)
+        sim.rebuilds += int(memo["rebuilds"])
+        if not quiet:
+            log(f"[collapse] resuming from {resumed.path} at t* = {state.time:.2f}")
+    else:
+        if resume and not quiet:
+            log(f"[collapse] no checkpoint at {ses.ckpt.path}: starting from the beginning")
+        state, prep = _load_prepared(cfg, quiet, resume, overwrite)
+        state.step, state.time = 0, 0.0
+        state.diss_hyst[:] = 0.0
+        state.diss_fric[:] = 0.0
+        sim = Simulation(state, params)
+        sim.set_side_walls(False)
+        state.diss_hyst[:] = 0.0
+        state.diss_fric[:] = 0.0
+        memo = {"dep": None, "time": 0.0, "arrest_time": math.nan, "wall_seconds": 0.0,
+                "rebuilds": 0, "e_start_potential": sim.energies().potential}
     n, r0 = state.n, float(prep["half_width"])
-    state.step, state.time = 0, 0.0
-    state.diss_hyst[:] = 0.0
-    state.diss_fric[:] = 0.0
-    sim = Simulation(state, params)
-    sim.set_side_walls(False)
-    state.diss_hyst[:] = 0.0
-    state.diss_fric[:] = 0.0
-    e_start = sim.energies()
     derived = _derived_parameters(cfg, params, n, r0)
     derived.update({k: prep[k] for k in ("initial_height", "aspect_ratio", "settle_time")})
-    if not quiet:
+    if not quiet and not resumed:
         log(f"[collapse] {n} disks, a = {prep['aspect_ratio']:.3f}, walls removed; "
             f"running to arrest (at most t* = {cfg.run.max_time:g})")
-    writer = RunWriter(out, "collapse", cfg.text, derived, state)
+    writer = None
     try:
-        writer.append_frame(state, e_start)
-        stepper = Stepper(sim, "collapse", cfg.run.progress_interval, quiet)
-        last = {"dep": None, "time": 0.0}
-        arrest = {"time": math.nan}
+        with _Signals() as sigs:
+            ses.signals = sigs
+            if resumed:
+                writer = RunWriter.reopen(resumed.path, out)
+            else:
+                writer = RunWriter(out, "collapse", cfg.text, derived, state)
+                writer.append_frame(state, sim.energies())
+            guard = Guard(sim, cfg, memo.get("e_ref"))
+            memo["e_ref"] = guard.e_ref
+            wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
+            stepper = Stepper(sim, "collapse", cfg.run.progress_interval, quiet, guard, ses)
 
-        def frame():
-            e = sim.energies()
-            _check_finite(sim, e)
-            writer.append_frame(state, e)
-            writer.flush()
+            def save():
+                memo["rebuilds"] = sim.rebuilds
+                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds), {})
+            ses.save = save
 
-        def arrested():
-            dep = analysis.measure_deposit(state.pos, state.radius, state.vel, state.omega, state.mass)
-            prev, prev_time = last["dep"], last["time"]
-            last["dep"], last["time"] = dep, state.time
-            if prev is None:
-                return False
-            tol = cfg.run.arrest_extent_change
-            quiet_now = (dep.kinetic_per_disk < cfg.run.arrest_kinetic_energy
-                         and abs(dep.height - prev.height) < tol and abs(dep.spread - prev.spread) < tol
-                         and abs(dep.n_deposit - prev.n_deposit) <= max(1, n // 1000))
-            if quiet_now:
-                arrest["time"] = prev_time
-            return quiet_now
+            def frame():
+                writer.append_frame(state, sim.energies())
+                writer.flush()
 
-        out_steps = max(int(round(cfg.run.output_interval / params.dt)), 1)
-        stepper.every(cfg.run.output_interval, frame)
-        stepper.every(cfg.run.arrest_window, arrested)
-        done = stepper.run(int(math.ceil(cfg.run.max_time / params.dt)))
-        if state.step % out_steps:
-            frame()
-        results = {"arrested": done, "arrest_time": arrest["time"], "end_time": state.time,
-                   "initial_potential_energy": e_start.potential,
-                   "wall_seconds": stepper.wall_seconds, "rebuilds": sim.rebuilds,
-                   "steps": state.step}
-        writer.finish(sim.snapshot(), results)
-    except BaseException:
-        writer.abandon()
-        raise
+            def arrested():
+                dep = analysis.measure_deposit(state.pos, state.radius, state.vel, state.omega, state.mass)
+                prev, prev_time = memo["dep"], memo["time"]
+                memo["dep"], memo["time"] = dep.as_dict(), state.time
+                if prev is None:
+                    return False
+                tol = cfg.run.arrest_extent_change
+                quiet_now = (dep.kinetic_per_disk < cfg.run.arrest_kinetic_energy
+                             and abs(dep.height - prev["height"]) < tol and abs(dep.spread - prev["spread"]) < tol
+                             and abs(dep.n_deposit - prev["n_deposit"]) <= max(1, n // 1000))
+                if quiet_now:
+                    memo["arrest_time"] = prev_time
+                return quiet_now
+
+            out_steps = max(int(round(cfg.run.output_interval / params.dt)), 1)
+            stepper.every(cfg.run.output_interval, frame)
+            stepper.every(cfg.run.arrest_window, arrested)
+            done = stepper.run(int(math.ceil(cfg.run.max_time / params.dt)))
+            if state.step % out_steps:
+                frame()
+            wall = wall_before + stepper.wall_seconds
+            results = {"arrested": done, "arrest_time": memo["arrest_time"], "end_time": state.time,
+                       "initial_potential_energy": memo["e_start_potential"],
+                       "wall_seconds": wall, "rebuilds": sim.rebuilds, "steps": state.step}
+            writer.finish(sim.snapshot(), results)
+    except BaseException as exc:
+        if writer is not None:
+            writer.abandon()
+        raise ses.failed(exc) from None
+    ses.ckpt.discard()
     if not quiet:
-        status = f"arrested at t* = {arrest['time']:.1f}" if done else f"not arrested by t* = {state.time:.1f} (run.max_time)"
-        log(f"[collapse] {status}; {stepper.wall_seconds:.1f} s; wrote {out}")
+        status = f"arrested at t* = {memo['arrest_time']:.1f}" if done else f"not arrested by t* = {state.time:.1f} (run.max_time)"
+        log(f"[collapse] {status}; {wall:.1f} s; wrote {out}")
     return out

@@ -1,0 +1,151 @@
+"""Checkpoints: everything a stage needs to continue exactly where it stopped.
+
+A checkpoint '<run file>.checkpoint' is a copy of the stage's '.partial' run file (the
+trajectory and energy frames written so far) with a group ``granucol/checkpoint/`` added:
+``state/`` (the whole State: positions, velocities, angular velocities, forces and torques,
+floor/wall and disk-disk contact history with pair keys, tangential springs and maximum
+overlaps, cumulative losses, step, time) and the attributes ``stage`` (prepare/collapse),
+``memo`` (JSON of the stage's decision bookkeeping: the previous rest-check height, the
+previous arrest check, reference energies, ...), ``rng`` (JSON of the numpy bit generator
+state), ``n_frames``, ``step``, ``time`` and, written last, ``complete``.
+
+Writing: the partial file is closed (its bytes are then a consistent HDF5 file), copied to
+'<checkpoint>.tmp', the checkpoint group is added, the file is fsync'ed and renamed over the
+previous checkpoint. At every moment the previous or the new checkpoint is complete on disk.
+
+Testing hook: GRANUCOL_TEST_CRASH_CHECKPOINT="K:phase" makes the process SIGKILL itself
+during its K-th checkpoint write (1-based), at phase ``copy`` (frames copied, no state yet),
+``state`` (state written, file still open) or ``rename`` (complete, before the rename).
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+
+from .config import Config, config_from_text
+from .errors import GranucolError, SimulationError
+from .runfile import LIBVER, RunFile, RunWriter, write_state
+from .simulation import State
+
+# keys that may change between a checkpoint and its resumption without changing the result
+RESUME_FREE = ("run.progress_interval", "run.checkpoint_interval", "run.checkpoint_wall_seconds",
+               "prepare.max_time", "run.max_time")
+CRASH_ENV = "GRANUCOL_TEST_CRASH_CHECKPOINT"
+
+
+def checkpoint_path(run_path: Path) -> Path:
+    run_path = Path(run_path)
+    return run_path.with_name(run_path.name + ".checkpoint")
+
+
+def _tmp(path: Path) -> Path:
+    return path.with_name(path.name + ".tmp")
+
+
+def _fsync(path: Path):
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class Checkpointer:
+    """Writes the checkpoints of one stage to ``path``."""
+
+    def __init__(self, path: Path, stage: str):
+        self.path, self.stage = Path(path), stage
+        self.count = 0          # checkpoints written by this process
+        self.last_time = None   # t* of the newest complete checkpoint (this process)
+        crash = os.environ.get(CRASH_ENV, "")
+        self._crash = None
+        if crash:
+            k, _, phase = crash.partition(":")
+            self._crash = (int(k), phase or "state")
+
+    def _hook(self, phase: str):
+        if self._crash and self._crash == (self.count + 1, phase):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    def write(self, writer: RunWriter, state: State, memo: dict, rng_state: dict):
+        """Write a checkpoint of ``state`` (a Simulation.snapshot) and the stage's memo.
+        Raises SimulationError when the file cannot be written (the previous one is kept)."""
+        tmp = _tmp(self.path)
+        writer.suspend()
+        try:
+            shutil.copyfile(writer.tmp, tmp)
+            self._hook("copy")
+            with h5py.File(tmp, "r+", libver=LIBVER) as f:
+                g = f["granucol"].create_group("checkpoint")
+                write_state(g, state)
+                g.attrs["stage"] = self.stage
+                g.attrs["memo"] = json.dumps(memo)
+                g.attrs["rng"] = json.dumps(rng_state)
+                g.attrs["n_frames"] = writer_frames(f)
+                g.attrs["step"] = int(state.step)
+                g.attrs["time"] = float(state.time)
+                f.flush()
+                self._hook("state")
+                g.attrs["complete"] = True
+            _fsync(tmp)
+            self._hook("rename")
+            os.replace(tmp, self.path)
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            raise SimulationError(f"{self.path}: cannot write the checkpoint ({exc.strerror or exc})") from None
+        finally:
+            writer.resume()
+        self.count += 1
+        self.last_time = state.time
+
+    def discard(self):
+        """Remove the checkpoint and any unfinished temporary (the run is complete)."""
+        self.path.unlink(missing_ok=True)
+        _tmp(self.path).unlink(missing_ok=True)
+
+
+def writer_frames(f) -> int:
+    return int(f["particles/all/position/step"].shape[0])
+
+
+@dataclass
+class Resumed:
+    """What a stage continues from."""
+    path: Path
+    state: State
+    memo: dict
+    rng_state: dict
+    parameters: dict
+    n_frames: int
+
+
+def load(path: Path, stage: str, cfg: Config) -> Resumed:
+    """Read and check the checkpoint at ``path`` for ``stage`` of ``cfg``; GranucolError when
+    it is damaged, foreign, of another stage or made with a different config."""
+    _tmp(path).unlink(missing_ok=True)   # an interrupted write; the previous one is complete
+    with RunFile(path, checkpoint=True) as ck:
+        attrs = ck.checkpoint_attrs
+        if attrs.get("stage") != stage:
+            raise GranucolError(f"{path}: a checkpoint of stage '{attrs.get('stage')}', expected '{stage}'")
+        made = config_from_text(ck.config_text, source=str(path)).flat()
+        now = cfg.flat()
+        diff = [k for k in now if k not in RESUME_FREE and made.get(k) != now[k]]
+        if diff:
+            raise GranucolError(
+                f"{path}: the checkpoint was made with a different config ({', '.join(diff)} differ); "
+                f"restore them, or start again with --overwrite")
+        try:
+            memo, rng_state = json.loads(attrs["memo"]), json.loads(attrs["rng"])
+        except (KeyError, ValueError) as exc:
+            raise GranucolError(f"{path}: damaged checkpoint ({exc})") from None
+        state = ck.state()
+        if int(attrs["n_frames"]) != writer_frames(ck.f) or state.step != int(attrs["step"]):
+            raise GranucolError(f"{path}: damaged checkpoint (frame count or step does not match)")
+        return Resumed(path=Path(path), state=state, memo=memo, rng_state=rng_state,
+                       parameters=ck.parameters, n_frames=int(attrs["n_frames"]))
