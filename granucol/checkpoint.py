@@ -14,7 +14,7 @@ Writing: the partial file is closed (its bytes are then a consistent HDF5 file),
 previous checkpoint. At every moment the previous or the new checkpoint is complete on disk.
 
 Testing hook: GRANUCOL_TEST_CRASH_CHECKPOINT="K:phase" makes the process SIGKILL itself
-during its K-th checkpoint write (1-based), at phase ``copy`` (frames copied, no state yet),
+during the K-th checkpoint write (1-based) of a stage, at phase ``copy`` (frames copied, no state yet),
 ``state`` (state written, file still open) or ``rename`` (complete, before the rename).
 """
 from __future__ import annotations
@@ -96,9 +96,9 @@ class Checkpointer:
             _fsync(tmp)
             self._hook("rename")
             os.replace(tmp, self.path)
-        except OSError as exc:
+        except (OSError, RuntimeError) as exc:   # h5py raises either for a failed write
             tmp.unlink(missing_ok=True)
-            raise SimulationError(f"{self.path}: cannot write the checkpoint ({exc.strerror or exc})") from None
+            raise SimulationError(f"{self.path}: cannot write the checkpoint ({write_failure(exc, self.path)})") from None
         finally:
             writer.resume()
         self.count += 1
@@ -108,6 +108,26 @@ class Checkpointer:
         """Remove the checkpoint and any unfinished temporary (the run is complete)."""
         self.path.unlink(missing_ok=True)
         _tmp(self.path).unlink(missing_ok=True)
+
+
+def write_failure(exc: BaseException, path: Path) -> str:
+    """Why a write near ``path`` failed, in words. HDF5 hides the system's reason (disk
+    full, file size limit) under its own message, so ask the system: try to write 1 MiB
+    beside the file."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    probe = Path(path).with_name(Path(path).name + ".space-probe")
+    try:
+        with open(probe, "wb") as f:
+            f.write(b"\0" * (1 << 20))
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as err:
+        return err.strerror or str(err)
+    finally:
+        probe.unlink(missing_ok=True)
+    lines = str(exc).strip().splitlines()
+    return lines[0][:200] if lines else type(exc).__name__
 
 
 def writer_frames(f) -> int:

@@ -102,6 +102,10 @@ def main(argv=None) -> int:
     except (GranucolError, SimulationError) as exc:
         print(f"granucol: error: {exc}", file=sys.stderr)
         return exc.exit_status
+    except OSError as exc:   # e.g. a full disk while numba writes its cache
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"granucol: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("granucol: interrupted", file=sys.stderr)
         return 130

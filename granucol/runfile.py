@@ -123,9 +123,10 @@ class RunWriter:
         self._bind()
 
     @classmethod
-    def reopen(cls, source: Path, path: Path) -> "RunWriter":
+    def reopen(cls, source: Path, path: Path, config_text: str) -> "RunWriter":
         """Continue a run from a checkpoint file ``source``: copy it to '<path>.partial' and
-        open that for appending (the checkpoint group is dropped from the copy)."""
+        open that for appending (the checkpoint group is dropped from the copy, and the
+        config text is the one the run goes on with)."""
         self = cls.__new__(cls)
         self.path = Path(path)
         self.tmp = partial_path(self.path)
@@ -133,6 +134,9 @@ class RunWriter:
         self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
         if "checkpoint" in self.f["granucol"]:
             del self.f["granucol/checkpoint"]
+        del self.f["parameters/config"]
+        self.f["parameters"].create_dataset("config", data=config_text)
+        self.f["granucol"].attrs["config_sha256"] = config_digest(config_text)
         self._bind()
         return self
 

@@ -255,10 +255,8 @@ class _Session:
         if isinstance(exc, SimulationError):
             return type(exc)(f"{exc}; {self.kept()}")
         if isinstance(exc, (OSError, RuntimeError)):
-            lines = str(exc).strip().splitlines()
-            reason = getattr(exc, "strerror", None) or (lines[0][:200] if lines else type(exc).__name__)
-            return SimulationError(f"{self.out}: writing the run failed ({reason}); "
-                                   f"is the disk full? {self.kept()}")
+            return SimulationError(f"{self.out}: writing the run failed ({checkpoint.write_failure(exc, self.out)}); "
+                                   f"{self.kept()}")
         return exc
 
 
@@ -315,7 +313,7 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
         with _Signals() as sigs:
             ses.signals = sigs
             if resumed:
-                writer = RunWriter.reopen(resumed.path, out)
+                writer = RunWriter.reopen(resumed.path, out, cfg.text)
             else:
                 writer = RunWriter(out, "prepared", cfg.text, derived, state)
                 writer.append_frame(state, sim.energies())
@@ -430,7 +428,7 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
         with _Signals() as sigs:
             ses.signals = sigs
             if resumed:
-                writer = RunWriter.reopen(resumed.path, out)
+                writer = RunWriter.reopen(resumed.path, out, cfg.text)
             else:
                 writer = RunWriter(out, "collapse", cfg.text, derived, state)
                 writer.append_frame(state, sim.energies())

@@ -1,0 +1,168 @@
+"""Runs that survive: SIGKILL at random moments and in the middle of checkpoint writes,
+SIGINT/SIGTERM, a full disk; every resumed run ends bit-identical to an uninterrupted one."""
+import os
+import resource
+import shutil
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from granucol.cli import main
+from granucol.runfile import RunFile
+from runhelp import assert_same_run, cli, run_cli, survival_toml
+
+FILES = ("tiny_prepared.h5", "tiny.h5")
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted run (prepare + collapse, a checkpoint every 2 t*) and its wall time."""
+    d = tmp_path_factory.mktemp("reference")
+    (d / "tiny.toml").write_text(survival_toml())
+    t0 = time.perf_counter()
+    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d)
+    assert rc == 0, err
+    assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
+    return d, time.perf_counter() - t0
+
+
+def _fresh(tmp_path, text=None):
+    tmp_path.mkdir(exist_ok=True)
+    (tmp_path / "tiny.toml").write_text(text or survival_toml())
+    return tmp_path
+
+
+def _finish_and_compare(d, reference):
+    rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
+    assert rc == 0, err
+    for name in FILES:
+        assert_same_run(reference[0] / name, d / name)
+    assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
+
+
+def test_checkpoints_do_not_change_the_run(reference, tmp_path):
+    d = _fresh(tmp_path, survival_toml("checkpoint_interval = 0.0\ncheckpoint_wall_seconds = 0.0\n"))
+    assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 0
+    for name in FILES:   # the config texts differ, in the checkpoint keys only
+        assert_same_run(reference[0] / name, d / name, ignore=("parameters/config", "@config_sha256"))
+
+
+def test_sigkill_at_random_moments_then_resume_is_bit_identical(reference, tmp_path):
+    """Chains of runs: each attempt is SIGKILLed after a random delay (up to the reference
+    run's wall time) or finishes; a finished chain is compared with the reference. Chains
+    go on until six kills have happened."""
+    rng = np.random.default_rng(7)
+    wall = reference[1]
+    seen = set()     # (checkpoint, step) each kill left behind
+    kills = chains = 0
+    while kills < 6:
+        chains += 1
+        assert chains <= 8
+        d = _fresh(tmp_path / f"chain{chains}")
+        while True:
+            p = cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
+            try:
+                p.wait(timeout=wall * rng.uniform(0.2, 1.0))
+            except Exception:  # noqa: BLE001 - still running: kill it
+                p.send_signal(signal.SIGKILL)
+                p.communicate()
+                kills += 1
+                seen.add(tuple((ck.name, _step(ck)) for ck in d.glob("*.checkpoint")))
+                continue
+            _, err = p.communicate()
+            assert p.returncode == 0, err
+            break
+        _finish_and_compare(d, reference)
+    assert len(seen) >= 4        # the kills came at different points of the run
+
+
+def _step(ck):
+    with RunFile(ck, checkpoint=True) as f:
+        return f.checkpoint_attrs["step"]
+
+
+@pytest.mark.parametrize("plan", [
+    ["2:copy", "3:state", "4:rename", "5:state", "3:copy"],
+])
+def test_sigkill_in_the_middle_of_checkpoint_writes(reference, tmp_path, plan):
+    d = _fresh(tmp_path)
+    for crash in plan:
+        rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], d,
+                             env={"GRANUCOL_TEST_CRASH_CHECKPOINT": crash})
+        assert rc == -signal.SIGKILL, (crash, rc, err)
+        tmp = list(d.glob("*.checkpoint.tmp"))
+        assert len(tmp) == 1          # killed while writing it ...
+        ck = tmp[0].with_suffix("")   # ... and the previous checkpoint is whole
+        with RunFile(ck, checkpoint=True) as f:
+            assert f.checkpoint_attrs["step"] > 0
+    _finish_and_compare(d, reference)
+
+
+def _wait_for(path, proc, timeout=120):
+    t0 = time.perf_counter()
+    while not path.exists():
+        assert proc.poll() is None, proc.communicate()
+        assert time.perf_counter() - t0 < timeout
+        time.sleep(0.005)
+
+
+def test_sigint_and_sigterm_write_a_checkpoint_and_say_how_to_resume(reference, tmp_path):
+    d = _fresh(tmp_path)
+    for sig, ckpt in ((signal.SIGINT, "tiny_prepared.h5.checkpoint"), (signal.SIGTERM, "tiny.h5.checkpoint")):
+        p = cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
+        _wait_for(d / ckpt, p)
+        p.send_signal(sig)
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 128 + sig, err
+        assert f"interrupted by {signal.Signals(sig).name}" in err and "--resume" in err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        with RunFile(d / ckpt, checkpoint=True):
+            pass
+    _finish_and_compare(d, reference)
+
+
+def _limit_file_size(limit):
+    def pre():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # write() fails with EFBIG instead
+    return pre
+
+
+def test_full_disk_gives_a_clear_error_and_keeps_the_last_checkpoint(reference, tmp_path):
+    d = _fresh(tmp_path)
+    shutil.copy(reference[0] / "tiny_prepared.h5", d)
+    # files may grow to 150 kB: the collapse file and its checkpoints outgrow that mid-run
+    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(150_000))
+    assert rc == 1, err
+    assert "File too large" in err and "the last good checkpoint" in err and "--resume" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (d / "tiny.h5").exists() and not (d / "tiny.h5.checkpoint.tmp").exists()
+    with RunFile(d / "tiny.h5.checkpoint", checkpoint=True) as f:
+        assert f.checkpoint_attrs["time"] >= 2.0   # at least one checkpoint made it
+    _finish_and_compare(d, reference)
+
+
+def test_fresh_start_refuses_to_drop_an_unfinished_run(reference, tmp_path, capsys):
+    d = _fresh(tmp_path)
+    rc, _, _ = run_cli(["collapse", "tiny.toml", "--quiet"], d, env={"GRANUCOL_TEST_CRASH_CHECKPOINT": "2:rename"})
+    assert rc == -signal.SIGKILL
+    assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--resume" in err and "--overwrite" in err
+    # a changed config does not resume from that checkpoint
+    (d / "tiny.toml").write_text(survival_toml().replace("friction = 0.5", "friction = 0.4"))
+    assert main(["collapse", str(d / "tiny.toml"), "--quiet", "--resume"]) == 2
+    assert "material.friction" in capsys.readouterr().err
+
+
+def test_resume_with_a_longer_max_time(reference, tmp_path, capsys):
+    """prepare.max_time may change on resume: a preparation that ran out of time goes on."""
+    d = _fresh(tmp_path, survival_toml().replace("max_time = 60.0\nrest_kinetic_energy", "max_time = 7.0\nrest_kinetic_energy"))
+    assert main(["prepare", str(d / "tiny.toml"), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "did not come to rest" in err and "the last good checkpoint" in err
+    (d / "tiny.toml").write_text(survival_toml())
+    assert main(["prepare", str(d / "tiny.toml"), "--quiet", "--resume"]) == 0
+    assert_same_run(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
