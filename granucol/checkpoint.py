@@ -149,7 +149,11 @@ def load(path: Path, stage: str, cfg: Config) -> Resumed:
     """Read and check the checkpoint at ``path`` for ``stage`` of ``cfg``; GranucolError when
     it is damaged, foreign, of another stage or made with a different config."""
     _tmp(path).unlink(missing_ok=True)   # an interrupted write; the previous one is complete
-    with RunFile(path, checkpoint=True) as ck:
+    try:
+        ck = RunFile(path, checkpoint=True)
+    except GranucolError as exc:
+        raise GranucolError(f"{exc}; start again with --overwrite (drops it)") from None
+    with ck:
         attrs = ck.checkpoint_attrs
         if attrs.get("stage") != stage:
             raise GranucolError(f"{path}: a checkpoint of stage '{attrs.get('stage')}', expected '{stage}'")

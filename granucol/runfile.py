@@ -247,8 +247,10 @@ class RunFile:
         try:
             creator = f["h5md/creator"].attrs["name"]
             fmt = int(f["granucol"].attrs["format"])
-        except Exception:  # noqa: BLE001 - any failure here means: not ours (or damaged)
+        except KeyError:
             raise GranucolError(f"{self.path}: not a granucol run file (no h5md/creator or granucol/ group)") from None
+        except Exception as exc:  # noqa: BLE001 - a checksum that does not match, ...
+            raise GranucolError(f"{self.path}: damaged file ({_short(exc)})") from None
         if creator != "granucol":
             raise GranucolError(f"{self.path}: written by '{creator}', not granucol")
         if fmt > FORMAT:

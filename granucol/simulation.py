@@ -14,6 +14,8 @@ from . import history, integrate, neighbors
 from .errors import BlowUp
 from .model import ModelParameters
 
+MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
+
 
 @dataclass
 class State:
@@ -132,9 +134,14 @@ class Simulation:
 
     def rebuild(self):
         """Rebuild the neighbour list now, carrying the contact history over.
-        Raises BlowUp when positions are not finite (the cell grid cannot hold them)."""
-        if not np.isfinite(self.state.pos).all():
+        Raises BlowUp when positions are not finite or farther than MAX_DISTANCE from the
+        origin (the cell grid cannot hold them; no physical run gets there)."""
+        pos = self.state.pos
+        if not np.isfinite(pos).all():
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (non-finite positions)")
+        if np.abs(pos).max() > MAX_DISTANCE:
+            raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (disks flew beyond "
+                         f"{MAX_DISTANCE:g} d)")
         keys, xi, dmax = self.contact_rows()
         self._rebuild(keys, xi, dmax)
 
