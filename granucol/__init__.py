@@ -27,5 +27,29 @@ def _numba_cache_dir() -> str:
     return str(base / "granucol" / "numba" / f"{__version__}-{digest.hexdigest()[:12]}")
 
 
+def _preload_tbb():
+    """Make Intel TBB (the `tbb` wheel, a dependency on x86-64 Linux) loadable as numba's
+    threading layer. The wheel puts libtbb.so.12 in <prefix>/lib, which the dynamic linker
+    does not search; loading it here by path lets numba's default layer order (tbb, omp,
+    workqueue) find it. TBB matters on a busy machine: with OpenMP, every parallel region
+    waits for a descheduled thread (measured: 0.4-2.4 ms per region on 2 loaded cores, against
+    2 us with TBB). Nothing happens when NUMBA_THREADING_LAYER is set or TBB is absent."""
+    if os.environ.get("NUMBA_THREADING_LAYER", "default") != "default":
+        return
+    import ctypes
+    import site
+    import sys
+    bases = [sys.prefix, sys.base_prefix, getattr(site, "USER_BASE", None) or ""]
+    for base in bases:
+        lib = Path(base) / "lib" / "libtbb.so.12"
+        if lib.exists():
+            try:
+                ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+                return
+            except OSError:
+                continue
+
+
 if "NUMBA_CACHE_DIR" not in os.environ:
     os.environ["NUMBA_CACHE_DIR"] = _numba_cache_dir()
+_preload_tbb()

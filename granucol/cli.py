@@ -76,6 +76,32 @@ def _verify(args):
     return 0 if passed else 1
 
 
+def _int_list(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+    if not values or min(values) < 1:
+        raise argparse.ArgumentTypeError(f"expected positive integers, got {text!r}")
+    return values
+
+
+def _bench(args):
+    import os
+    from . import bench
+    if args.scene and not os.path.exists(args.scene):
+        raise GranucolError(f"{args.scene}: scene file not found")
+    sizes = args.n or ([1000, 5000, 20000] + ([100000] if args.large else []))
+    threads = args.threads or [1, 2]
+    try:
+        doc = bench.run_bench(sizes, threads, args.steps, args.repeats, args.scene,
+                              with_compile=not args.no_compile, quiet=args.quiet or args.json)
+    except ValueError as exc:
+        raise GranucolError(str(exc)) from None
+    print(json.dumps(doc, indent=2) if args.json else bench.format_bench(doc))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="granucol", description="DEM simulation of the collapse of a 2D granular column.",
@@ -125,6 +151,26 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only this case (repeatable): elastic, restitution, repeated, unequal, "
                         "oblique, spin, rolling, gas, resting")
     p.set_defaults(func=_verify)
+
+    p = sub.add_parser("bench", help="throughput of the collapse kernels",
+                       description="Particle-steps per second of the collapse kernels on a "
+                                   "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
+                                   "removed), after a warm-up that excludes compilation; kernel "
+                                   "shares, rebuilds, memory and start-up time.",
+                       epilog="example: granucol bench --n 5000 --threads 1,2 --json",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--n", type=_int_list, metavar="N[,N...]",
+                   help="column sizes (default 1000,5000,20000)")
+    p.add_argument("--large", action="store_true", help="also N = 100000")
+    p.add_argument("--threads", type=_int_list, metavar="T[,T...]", help="thread counts (default 1,2)")
+    p.add_argument("--steps", type=int, default=2000, help="steps per timed run (default 2000)")
+    p.add_argument("--repeats", type=int, default=3, help="timed runs per point; the median is reported")
+    p.add_argument("--scene", metavar="DUMP",
+                   help="settled state from a LAMMPS text dump (id radius mass x y, SI), tiled to N")
+    p.add_argument("--no-compile", action="store_true", help="skip the start-up/compile timing")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_bench)
     return parser
 
 

@@ -1,0 +1,266 @@
+"""Throughput benchmark of the collapse kernels (granucol bench).
+
+Scene: a settled column with a ~ 3 and the walls removed, the paper's material with the
+benchmark's stiffness kL* = 7e5 and dt = t_c/50. Columns of N disks are k x k copies of a
+settled base column of N/k^2 disks (side by side and stacked, so a stays ~ 3), the base made
+once by ``prepare`` and cached under ~/.cache/granucol/bench; or any settled state read from a
+LAMMPS text dump (``ITEM: ATOMS id radius mass x y``, SI units; lengths scaled by the mean
+diameter), tiled the same way.
+
+Timing excludes JIT compilation (a warm-up run first); each rate is the median of `repeats`
+runs of `steps` steps. Kernel shares come from timing each kernel alone on the final state,
+weighted by how often the step loop calls it (cells and history once per rebuild).
+"""
+from __future__ import annotations
+
+import math
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .model import ModelParameters, collision_time
+from .simulation import Simulation, State
+
+STIFFNESS = 7.0e5
+DT_FRACTION = 1 / 50
+BASE_ASPECT = 3.0
+
+
+def read_lammps_dump(path) -> tuple[np.ndarray, np.ndarray]:
+    """Positions [N, 2] and radii [N] from the first frame of a LAMMPS text dump with columns
+    id radius (mass) x y (SI), in units of the mean diameter; sorted by id."""
+    lines = Path(path).read_text().splitlines()
+    try:
+        at = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
+        n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
+    except (StopIteration, ValueError, IndexError):
+        raise ValueError(f"{path}: not a LAMMPS text dump (no 'ITEM: NUMBER OF ATOMS' / 'ITEM: ATOMS')")
+    cols = lines[at].split()[2:]
+    need = ("id", "radius", "x", "y")
+    if not all(c in cols for c in need):
+        raise ValueError(f"{path}: the ATOMS line needs columns {need}, has {cols}")
+    data = np.loadtxt(lines[at + 1: at + 1 + n], ndmin=2)
+    data = data[np.argsort(data[:, cols.index("id")])]
+    radius = data[:, cols.index("radius")]
+    d = 2.0 * radius.mean()
+    pos = np.column_stack([data[:, cols.index("x")], data[:, cols.index("y")]]) / d
+    return pos, radius / d
+
+
+def tile(pos, radius, k: int):
+    """k x k copies of a column standing on y = 0: side by side, and stacked each on the top
+    of the one below (no overlaps); centred on x = 0."""
+    if k == 1:
+        return pos.copy(), radius.copy()
+    left, right = (pos[:, 0] - radius).min(), (pos[:, 0] + radius).max()
+    width = right - left + 1e-3
+    height = (pos[:, 1] + radius).max() + 1e-3
+    out = [pos + [(a - (k - 1) / 2) * width, b * height] for b in range(k) for a in range(k)]
+    return np.concatenate(out), np.tile(radius, k * k)
+
+
+def base_column(n: int, quiet=True) -> tuple[np.ndarray, np.ndarray]:
+    """A settled column of n disks, a ~ 3, prepared once and cached."""
+    from .config import config_from_text
+    from .runfile import RunFile
+    from .stages import prepare
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "granucol" / "bench"
+    cache.mkdir(parents=True, exist_ok=True)
+    out = cache / f"column_N{n}.h5"
+    prepared = cache / f"column_N{n}_prepared.h5"
+    if not prepared.exists():
+        text = (f"[column]\naspect_ratio = {BASE_ASPECT}\nn_particles = {n}\n"
+                f"[contact]\nstiffness = {STIFFNESS}\n"
+                f"[run]\nseed = 1\noutput = \"{out}\"\n")
+        cfg = config_from_text(text, str(cache / f"column_N{n}.toml"))
+        prepare(cfg, quiet=quiet)
+    with RunFile(prepared) as run:
+        st = run.state()
+    return st.pos, st.radius
+
+
+def bench_parameters() -> ModelParameters:
+    kl = STIFFNESS
+    ku = kl / 0.75 ** 2
+    tc = collision_time(0.9 ** 2, kl, ku)   # smallest disk on a wall
+    return ModelParameters(kappa_loading=kl, kappa_unloading=ku, kappa_tangential=2 / 7 * kl,
+                           friction=0.57, wall_friction=0.57, restitution=0.75,
+                           collision_time=tc, dt=DT_FRACTION * tc, neighbor_skin=0.3)
+
+
+def scene(n: int, source=None) -> tuple[np.ndarray, np.ndarray]:
+    """(pos, radius) of about n disks: k x k tiles of the base column (or of `source`)."""
+    if source is not None:
+        pos, radius = read_lammps_dump(source)
+        k = max(int(round(math.sqrt(n / pos.shape[0]))), 1) if n else 1
+        return tile(pos, radius, k)
+    k = max(int(round(math.sqrt(n / 1000))), 1)
+    return tile(*base_column(int(round(n / k ** 2))), k)
+
+
+def _state_bytes(sim: Simulation) -> int:
+    s = sim.state
+    arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim._nbr) + list(sim._pairs)
+    arrays += [sim.inv_mass, sim.inv_inertia, sim.ids, sim.disp2, sim.ref_pos]
+    return int(sum(a.nbytes for a in arrays))
+
+
+def kernel_shares(sim: Simulation, repeats=20) -> dict:
+    """Seconds per step of each kernel, timed alone on the current state, and their shares."""
+    from . import forces, history, integrate, neighbors
+    s, p = sim.state, sim.params
+    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = sim._pairs
+    nbr_start, nbr_list, nbr_pair = sim._nbr
+    keys, xi, dmax = sim.contact_rows()
+    scratch = [a.copy() for a in (s.pos, s.vel, s.omega, s.wall_xi, s.wall_dmax, s.diss_hyst,
+                                  s.diss_fric, s.elastic, s.force, s.torque)]
+    pos, vel, omega, wxi, wdm, dh, df, el, frc, trq = scratch
+    pxi2, pdm2 = pxi.copy(), pdm.copy()
+
+    def cells():
+        neighbors.neighbor_list(s.pos, s.radius, p.neighbor_skin)
+
+    def hist():
+        tk, tx, td, shift = history.build_table(keys, xi, dmax)
+        a, b = np.empty(pi.size), np.empty(pi.size)
+        history.fetch(tk, tx, td, shift, pi, pj, sim.ids, s.n, a, b)
+        history.active_rows(pi, pj, sim.ids, s.n, pxi, pdm)
+
+    def contacts():
+        forces.pair_forces(pos, vel, omega, s.radius, pi, pj, pxi2, pdm2, p.kappa_loading,
+                           p.kappa_unloading, p.kappa_tangential, p.friction, p.dt,
+                           pfx, pfy, pti, ptj, ph, pf, ps)
+
+    def walls_gather():
+        forces.gather_kick(pos, vel, omega, s.radius, s.mass, sim.inv_mass, sim.inv_inertia,
+                           nbr_start, nbr_list, nbr_pair, pfx, pfy, pti, ptj, ph, pf, ps,
+                           wxi, wdm, False, 0.0, p.kappa_loading, p.kappa_unloading,
+                           p.kappa_tangential, p.wall_friction, p.gravity, 0.0,
+                           frc, trq, dh, df, el, False, sim.ref_pos, sim.disp2)
+
+    def integration():
+        integrate.kick_drift(pos, vel, omega, frc, trq, sim.inv_mass, sim.inv_inertia, 0.0,
+                             sim.ref_pos, sim.disp2)
+        sim.disp2.max()
+
+    timings = {}
+    for name, fn in (("cells", cells), ("history", hist), ("contacts", contacts),
+                     ("gather_walls_kick", walls_gather), ("integration", integration)):
+        fn()
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            fn()
+        timings[name] = (time.perf_counter() - t0) / repeats
+    return timings
+
+
+def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=True) -> dict:
+    """Throughput of `steps` collapse steps on the scene of about n disks with `threads`."""
+    import numba
+    numba.set_num_threads(threads)
+    pos, radius = scene(n, source)
+    st = State.at_rest(pos, radius, side_walls=False)
+    sim = Simulation(st, bench_parameters())
+    sim.run(min(steps, 200))                   # warm-up (compiled already)
+    rates = []
+    rebuilds0, steps0 = sim.rebuilds, st.step
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.run(steps)
+        rates.append(steps * st.n / (time.perf_counter() - t0))
+    rebuild_rate = (sim.rebuilds - rebuilds0) / (st.step - steps0)
+    per_call = kernel_shares(sim)
+    per_step = {k: v * (rebuild_rate if k in ("cells", "history") else 1.0)
+                for k, v in per_call.items()}
+    total = sum(per_step.values())
+    result = {"n_particles": int(st.n), "threads": threads, "steps": steps, "repeats": repeats,
+              "particle_steps_per_second": float(np.median(rates)),
+              "particle_steps_per_second_all": [float(r) for r in rates],
+              "rebuilds_per_1000_steps": 1000.0 * rebuild_rate,
+              "kernel_share": {k: v / total for k, v in per_step.items()},
+              "kernel_seconds_per_call": per_call,
+              "contacts_per_particle": float(2 * sim.contact_rows()[0].size / st.n),
+              "bytes_per_particle": _state_bytes(sim) / st.n}
+    if not quiet:
+        print(f"[bench] N = {st.n:6d}, {threads} thread(s): "
+              f"{result['particle_steps_per_second']:.3g} particle-steps/s "
+              f"(median of {repeats} x {steps} steps)", file=sys.stderr, flush=True)
+    return result
+
+
+COMPILE_SNIPPET = """
+import time; t0 = time.perf_counter()
+import numpy as np
+from granucol.simulation import Simulation, State
+from granucol.bench import bench_parameters, tile
+pos = np.array([[0.0, 0.5], [1.0, 0.5], [0.5, 1.4]]); r = np.full(3, 0.5)
+sim = Simulation(State.at_rest(pos, r, side_walls=False), bench_parameters()); sim.run(10)
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_seconds() -> dict:
+    """Seconds for a new process to import granucol and take its first steps, with an empty
+    numba cache (cold: includes compiling every kernel) and with the cache just filled."""
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold", "cached"):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", COMPILE_SNIPPET], env=env, check=True,
+                           capture_output=True)
+            out[label] = time.perf_counter() - t0
+    return out
+
+
+def machine() -> dict:
+    import numba
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "numba": numba.__version__, "numpy": np.__version__,
+            "threading_layer": numba.threading_layer(),
+            "load_average": list(os.getloadavg())}
+
+
+def run_bench(sizes, threads, steps, repeats, source=None, with_compile=True, quiet=False) -> dict:
+    results = []
+    for n in sizes:
+        for t in threads:
+            results.append(measure(n, t, steps, repeats, source, quiet))
+    doc = {"results": results,
+           "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+           "machine": machine()}
+    if with_compile:
+        doc["compile_seconds"] = compile_seconds()
+    return doc
+
+
+def format_bench(doc) -> str:
+    lines = [f"{'N':>7s} {'thr':>3s} {'particle-steps/s':>17s} {'rebuilds/1000':>13s} "
+             f"{'B/particle':>10s}  kernel shares"]
+    for r in doc["results"]:
+        shares = ", ".join(f"{k} {v:.0%}" for k, v in r["kernel_share"].items())
+        lines.append(f"{r['n_particles']:7d} {r['threads']:3d} {r['particle_steps_per_second']:17.3g} "
+                     f"{r['rebuilds_per_1000_steps']:13.1f} {r['bytes_per_particle']:10.0f}  {shares}")
+    m = doc["machine"]
+    lines.append(f"machine: {m['cpu']}, {m['cores']} cores, numba {m['numba']} "
+                 f"({m['threading_layer']} threads), load {m['load_average'][0]:.1f}")
+    if "compile_seconds" in doc:
+        c = doc["compile_seconds"]
+        lines.append(f"start-up to first step: {c['cold']:.1f} s cold (compiling), "
+                     f"{c['cached']:.1f} s with the numba cache")
+    return "\n".join(lines)

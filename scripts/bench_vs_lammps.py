@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""granucol against LAMMPS (GRANULAR package) on the very same settled column, in one run.
+
+Both codes start from identical positions (granucol's bench scene, or --scene DUMP), with
+kn d/(m g) = 7e5, kt = 2/7 kn, eps = 0.75, mu = 0.57, dt = t_c/50 (granucol's dt, used by both),
+gravity, a frictional floor, no side walls, disks with I = m r^2/2. LAMMPS runs in its reduced
+(lj) units with d = m = g = 1, which are granucol's internal units, so every number is the
+same in both input decks. LAMMPS's laws are spring-dashpots (hooke), granucol's the
+Walton-Braun hysteretic spring: the same cost class per contact, not the same physics.
+
+Needs LAMMPS with GRANULAR, e.g. `pip install lammps mpich` (in any venv: give its `lmp`
+with --lmp, or have it on PATH; mpiexec from the same place runs 2 processes).
+
+    python scripts/bench_vs_lammps.py --n 5000,20000 --steps 5000
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from granucol import bench
+
+STYLES = {
+    "gran/hooke/history": "pair_style gran/hooke/history {kn} {kt} {gn} {gt} {mu} 1\npair_coeff * *",
+    "granular": ("pair_style granular\n"
+                 "pair_coeff * * hooke {kn} {gn_g} tangential linear_history {kt} 0.5 {mu} "
+                 "damping mass_velocity"),
+}
+
+
+def damping(eps: float, kn: float, m_eff: float) -> float:
+    """gamma_n (1/time) of a linear spring-dashpot F = kn delta + m_eff gamma_n v_n giving
+    restitution eps for an impact with effective mass m_eff."""
+    ln = math.log(eps)
+    w0 = math.sqrt(kn / m_eff)
+    return 2.0 * w0 * (-ln) / math.sqrt(math.pi ** 2 + ln ** 2)
+
+
+def write_data(path: Path, pos, radius):
+    lo, hi = pos.min(axis=0) - 2.0, pos.max(axis=0) + 2.0
+    with open(path, "w") as f:
+        f.write("granucol bench scene (d = m = g = 1)\n\n")
+        f.write(f"{len(radius)} atoms\n1 atom types\n\n")
+        f.write(f"{lo[0]:.10g} {hi[0]:.10g} xlo xhi\n{min(lo[1], -1.0):.10g} {hi[1]:.10g} ylo yhi\n")
+        f.write("-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n")
+        density = 4.0 / math.pi     # mass per area: a disk of diameter 1 weighs 1 (2d)
+        for k, (p, r) in enumerate(zip(pos, radius), start=1):
+            f.write(f"{k} 1 {2 * r:.12g} {density:.12g} {p[0]:.12g} {p[1]:.12g} 0\n")
+
+
+def write_input(path: Path, data: Path, style: str, steps: int, dt: float):
+    kn = bench.STIFFNESS
+    kt = 2.0 / 7.0 * kn
+    gn = damping(0.75, kn, 0.5)          # equal disks of mass 1: m_eff = 1/2
+    text = f"""units lj
+dimension 2
+atom_style sphere
+boundary m m p
+comm_modify vel yes
+read_data {data}
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+{STYLES[style].format(kn=kn, kt=kt, gn=gn, gt=0.5 * gn, mu=0.57, gn_g=gn)}
+fix grav all gravity 1.0 vector 0 -1 0
+fix floor all wall/gran hooke/history {kn} {kt} {gn} {0.5 * gn} 0.57 1 yplane 0.0 NULL
+fix move all nve/sphere disc
+fix flat all enforce2d
+timestep {dt:.12g}
+thermo {steps}
+run 200
+run {steps}
+"""
+    path.write_text(text)
+
+
+def run_lammps(lmp: str, procs: int, pos, radius, style: str, steps: int, dt: float) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        write_data(tmp / "scene.data", pos, radius)
+        write_input(tmp / "in.bench", tmp / "scene.data", style, steps, dt)
+        cmd = [lmp, "-in", "in.bench", "-log", "none"]
+        if procs > 1:
+            mpiexec = str(Path(lmp).with_name("mpiexec"))
+            cmd = [mpiexec if os.path.exists(mpiexec) else "mpiexec", "-n", str(procs)] + cmd
+        env = dict(os.environ)
+        lib = Path(lmp).resolve().parent.parent / "lib"
+        env["LD_LIBRARY_PATH"] = f"{lib}:{env.get('LD_LIBRARY_PATH', '')}"
+        env["OMP_NUM_THREADS"] = "1"
+        out = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True)
+        if out.returncode != 0:
+            raise RuntimeError(f"LAMMPS failed:\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
+    loops = re.findall(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
+                       out.stdout)
+    seconds, _, nsteps, atoms = loops[-1]
+    pair = re.findall(r"^Pair\s*\|.*\|\s*([\d.]+)\s*$", out.stdout, re.M)
+    return {"code": "lammps", "style": style, "procs": procs, "steps": int(nsteps),
+            "n_particles": int(atoms),
+            "particle_steps_per_second": int(nsteps) * int(atoms) / float(seconds),
+            "pair_percent": float(pair[-1]) if pair else None}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", default="5000", help="column sizes, comma-separated (default 5000)")
+    ap.add_argument("--steps", type=int, default=5000)
+    ap.add_argument("--repeats", type=int, default=3, help="runs per point; medians reported")
+    ap.add_argument("--procs", default="1,2", help="LAMMPS MPI processes and granucol threads")
+    ap.add_argument("--styles", default="gran/hooke/history,granular")
+    ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
+    ap.add_argument("--scene", help="LAMMPS text dump of a settled column (id radius mass x y, SI)")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    sizes = [int(v) for v in args.n.split(",")]
+    procs = [int(v) for v in args.procs.split(",")]
+    dt = bench.bench_parameters().dt
+    rows = []
+    for n in sizes:
+        pos, radius = bench.scene(n, args.scene)
+        for p in procs:
+            for style in args.styles.split(","):
+                runs = [run_lammps(args.lmp, p, pos, radius, style, args.steps, dt)
+                        for _ in range(args.repeats)]
+                best = dict(runs[0], particle_steps_per_second=float(np.median(
+                    [r["particle_steps_per_second"] for r in runs])))
+                rows.append(best)
+                print(f"LAMMPS {style:20s} N={best['n_particles']:6d} procs={p}: "
+                      f"{best['particle_steps_per_second']:.3g} particle-steps/s "
+                      f"(Pair {best['pair_percent']}%)", file=sys.stderr, flush=True)
+            g = bench.measure(len(radius), p, args.steps, args.repeats, args.scene, quiet=True)
+            g["code"] = "granucol"
+            rows.append(g)
+            print(f"granucol {'':18s} N={g['n_particles']:6d} threads={p}: "
+                  f"{g['particle_steps_per_second']:.3g} particle-steps/s", file=sys.stderr, flush=True)
+    summary = []
+    for n in sorted({r["n_particles"] for r in rows}):
+        for p in procs:
+            ours = [r for r in rows if r["code"] == "granucol" and r["n_particles"] == n and r["threads"] == p]
+            for r in rows:
+                if r["code"] == "lammps" and r["n_particles"] == n and r["procs"] == p and ours:
+                    summary.append({"n_particles": n, "workers": p, "lammps_style": r["style"],
+                                    "lammps": r["particle_steps_per_second"],
+                                    "granucol": ours[0]["particle_steps_per_second"],
+                                    "ratio": ours[0]["particle_steps_per_second"] / r["particle_steps_per_second"]})
+    if args.json:
+        print(json.dumps({"rows": rows, "ratios": summary, "machine": bench.machine()}, indent=2))
+    else:
+        print(f"{'N':>7s} {'workers':>7s} {'LAMMPS style':20s} {'LAMMPS':>10s} {'granucol':>10s} {'ratio':>6s}")
+        for s in summary:
+            print(f"{s['n_particles']:7d} {s['workers']:7d} {s['lammps_style']:20s} "
+                  f"{s['lammps']:10.3g} {s['granucol']:10.3g} {s['ratio']:6.2f}")
+
+
+if __name__ == "__main__":
+    main()
