@@ -1,11 +1,11 @@
 """Throughput benchmark of the collapse kernels (granucol bench).
 
 Scene: a settled column with a ~ 3 and the walls removed, the paper's material with the
-benchmark's stiffness kL* = 7e5 and dt = t_c/50. Columns of N disks are k x k copies of a
-settled base column of N/k^2 disks (side by side and stacked, so a stays ~ 3), the base made
-once by ``prepare`` and cached under ~/.cache/granucol/bench; or any settled state read from a
-LAMMPS text dump (``ITEM: ATOMS id radius mass x y``, SI units; lengths scaled by the mean
-diameter), tiled the same way.
+benchmark's stiffness kL* = 7e5 and dt = t_c/50. Columns of up to 5000 disks are prepared
+once by ``prepare`` (a few minutes for 5000) and cached under ~/.cache/granucol/bench; larger
+scenes are k copies of the 5000-disk column side by side (a ~ 3/k, the same packing and
+contacts per disk). Or any settled state read from a LAMMPS text dump (``ITEM: ATOMS id
+radius mass x y``, SI units; lengths scaled by the mean diameter), tiled the same way.
 
 Timing excludes JIT compilation (a warm-up run first); each rate is the median of `repeats`
 runs of `steps` steps. Kernel shares come from timing each kernel alone on the final state,
@@ -31,6 +31,7 @@ from .simulation import Simulation, State
 STIFFNESS = 7.0e5
 DT_FRACTION = 1 / 50
 BASE_ASPECT = 3.0
+BASE_MAX = 5000     # larger scenes are copies of the 5000-disk column side by side
 
 
 def read_lammps_dump(path) -> tuple[np.ndarray, np.ndarray]:
@@ -55,18 +56,17 @@ def read_lammps_dump(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def tile(pos, radius, k: int):
-    """k x k copies of a column standing on y = 0: side by side, and stacked each on the top
-    of the one below (no overlaps); centred on x = 0."""
+    """k copies of a column standing on y = 0, side by side (touching, no overlaps),
+    centred on x = 0: a wider settled column with a/k."""
     if k == 1:
         return pos.copy(), radius.copy()
     left, right = (pos[:, 0] - radius).min(), (pos[:, 0] + radius).max()
-    width = right - left + 1e-3
-    height = (pos[:, 1] + radius).max() + 1e-3
-    out = [pos + [(a - (k - 1) / 2) * width, b * height] for b in range(k) for a in range(k)]
-    return np.concatenate(out), np.tile(radius, k * k)
+    width = right - left + 1e-6
+    out = [pos + [(a - (k - 1) / 2) * width, 0.0] for a in range(k)]
+    return np.concatenate(out), np.tile(radius, k)
 
 
-def base_column(n: int, quiet=True) -> tuple[np.ndarray, np.ndarray]:
+def base_column(n: int, quiet=False) -> tuple[np.ndarray, np.ndarray]:
     """A settled column of n disks, a ~ 3, prepared once and cached."""
     from .config import config_from_text
     from .runfile import RunFile
@@ -96,13 +96,15 @@ def bench_parameters() -> ModelParameters:
 
 
 def scene(n: int, source=None) -> tuple[np.ndarray, np.ndarray]:
-    """(pos, radius) of about n disks: k x k tiles of the base column (or of `source`)."""
+    """(pos, radius) of about n disks: a settled column of n (up to BASE_MAX) disks, or k
+    copies of the BASE_MAX column side by side (of `source`, if given, with k = n / its N)."""
     if source is not None:
         pos, radius = read_lammps_dump(source)
-        k = max(int(round(math.sqrt(n / pos.shape[0]))), 1) if n else 1
+        k = max(int(round(n / pos.shape[0])), 1) if n else 1
         return tile(pos, radius, k)
-    k = max(int(round(math.sqrt(n / 1000))), 1)
-    return tile(*base_column(int(round(n / k ** 2))), k)
+    if n <= BASE_MAX:
+        return base_column(n)
+    return tile(*base_column(BASE_MAX), max(int(round(n / BASE_MAX)), 1))
 
 
 def _state_bytes(sim: Simulation) -> int:
@@ -116,7 +118,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     """Seconds per step of each kernel, timed alone on the current state, and their shares."""
     from . import forces, history, integrate, neighbors
     s, p = sim.state, sim.params
-    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = sim._pairs
+    pi, pj, pxi, pdm, pout = sim._pairs
     nbr_start, nbr_list, nbr_pair = sim._nbr
     keys, xi, dmax = sim.contact_rows()
     scratch = [a.copy() for a in (s.pos, s.vel, s.omega, s.wall_xi, s.wall_dmax, s.diss_hyst,
@@ -136,11 +138,11 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     def contacts():
         forces.pair_forces(pos, vel, omega, s.radius, pi, pj, pxi2, pdm2, p.kappa_loading,
                            p.kappa_unloading, p.kappa_tangential, p.friction, p.dt,
-                           pfx, pfy, pti, ptj, ph, pf, ps)
+                           pout)
 
     def walls_gather():
         forces.gather_kick(pos, vel, omega, s.radius, s.mass, sim.inv_mass, sim.inv_inertia,
-                           nbr_start, nbr_list, nbr_pair, pfx, pfy, pti, ptj, ph, pf, ps,
+                           nbr_start, nbr_list, nbr_pair, pout,
                            wxi, wdm, False, 0.0, p.kappa_loading, p.kappa_unloading,
                            p.kappa_tangential, p.wall_friction, p.gravity, 0.0,
                            frc, trq, dh, df, el, False, sim.ref_pos, sim.disp2)

@@ -24,10 +24,10 @@ FLOOR, LEFT, RIGHT = 0, 1, 2
 
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
-                k_load, k_unload, k_tan, mu, dt_slip,
-                out_fx, out_fy, out_ti, out_tj, out_hyst, out_fric, out_stored):
-    """Force on pair_i[p] (out_fx, out_fy), torques on i and j, and this step's hysteresis
-    loss, friction work and stored energy of every pair. Updates pair_xi, pair_dmax.
+                k_load, k_unload, k_tan, mu, dt_slip, out):
+    """Per pair p, one record out[p, :] = (fx, fy on pair_i[p], torque on i, torque on j,
+    this step's hysteresis loss, friction work, stored energy, unused): one cache line that
+    the gather reads at once. Updates pair_xi, pair_dmax.
     dt_slip: time over which the tangential spring accumulates slip (dt, or 0 to evaluate
     forces without advancing the history)."""
     for p in prange(pair_i.size):
@@ -39,15 +39,15 @@ def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
         d2 = dx * dx + dy * dy
         if d2 >= rsum * rsum:
             # not touching: a contact that just opened loses its tangential spring energy
-            out_fric[p] = 0.5 * k_tan * pair_xi[p] * pair_xi[p] if pair_dmax[p] > 0.0 else 0.0
+            out[p, 5] = 0.5 * k_tan * pair_xi[p] * pair_xi[p] if pair_dmax[p] > 0.0 else 0.0
             pair_xi[p] = 0.0
             pair_dmax[p] = 0.0
-            out_fx[p] = 0.0
-            out_fy[p] = 0.0
-            out_ti[p] = 0.0
-            out_tj[p] = 0.0
-            out_hyst[p] = 0.0
-            out_stored[p] = 0.0
+            out[p, 0] = 0.0
+            out[p, 1] = 0.0
+            out[p, 2] = 0.0
+            out[p, 3] = 0.0
+            out[p, 4] = 0.0
+            out[p, 6] = 0.0
             continue
         dist = np.sqrt(d2)
         nx = dx / dist
@@ -61,13 +61,13 @@ def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
         ft, xi, fric, e_t = cundall_strack(pair_xi[p], vt * dt_slip, fn, k_tan, mu)
         pair_dmax[p] = dmax
         pair_xi[p] = xi
-        out_fx[p] = -fn * nx - ft * ny
-        out_fy[p] = -fn * ny + ft * nx
-        out_ti[p] = li * ft
-        out_tj[p] = lj * ft
-        out_hyst[p] = hyst
-        out_fric[p] = fric
-        out_stored[p] = e_n + e_t
+        out[p, 0] = -fn * nx - ft * ny
+        out[p, 1] = -fn * ny + ft * nx
+        out[p, 2] = li * ft
+        out[p, 3] = lj * ft
+        out[p, 4] = hyst
+        out[p, 5] = fric
+        out[p, 6] = e_n + e_t
 
 
 @njit(cache=True, inline="always")
@@ -91,7 +91,7 @@ def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
 
 @njit(cache=True, inline="always")
 def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
                 k_load, k_unload, k_tan, mu_wall, gravity, dt_slip):
     """Total force and torque on disk i: gravity, then its pairs in partner order, then the
@@ -107,16 +107,16 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
     for k in range(nbr_start[i], nbr_start[i + 1]):
         p = nbr_pair[k]
         if nbr_list[k] > i:
-            fx += pair_fx[p]
-            fy += pair_fy[p]
-            tq += pair_ti[p]
+            fx += pair_out[p, 0]
+            fy += pair_out[p, 1]
+            tq += pair_out[p, 2]
         else:
-            fx -= pair_fx[p]
-            fy -= pair_fy[p]
-            tq += pair_tj[p]
-        eh += 0.5 * pair_hyst[p]
-        ef += 0.5 * pair_fric[p]
-        es += 0.5 * pair_stored[p]
+            fx -= pair_out[p, 0]
+            fy -= pair_out[p, 1]
+            tq += pair_out[p, 3]
+        eh += 0.5 * pair_out[p, 4]
+        ef += 0.5 * pair_out[p, 5]
+        es += 0.5 * pair_out[p, 6]
     r = radius[i]
     wfx, wfy, wtq, h, f, s = _wall_contact(i, FLOOR, 0.0, -1.0, r - pos[i, 1], vel, omega,
                                            radius, wall_xi, wall_dmax, k_load, k_unload,
@@ -151,7 +151,7 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
 
 @njit(cache=True, parallel=True)
 def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                  pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                  pair_out,
                   wall_xi, wall_dmax, side_walls, half_width,
                   k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
                   force, torque, diss_hyst, diss_fric, elastic):
@@ -159,9 +159,8 @@ def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
     accumulate (cumulative per disk); elastic is overwritten."""
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
-            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_fx, pair_fy,
-            pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored, wall_xi, wall_dmax,
-            side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip)
+            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_out, wall_xi,
+            wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip)
         force[i, 0] = fx
         force[i, 1] = fy
         torque[i] = tq
@@ -172,7 +171,7 @@ def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
 
 @njit(cache=True, parallel=True)
 def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
-                nbr_pair, pair_fx, pair_fy, pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored,
+                nbr_pair, pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
                 k_load, k_unload, k_tan, mu_wall, gravity, dt,
                 force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2):
@@ -182,9 +181,8 @@ def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
     h = 0.5 * dt
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
-            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_fx, pair_fy,
-            pair_ti, pair_tj, pair_hyst, pair_fric, pair_stored, wall_xi, wall_dmax,
-            side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt)
+            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_out, wall_xi,
+            wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt)
         force[i, 0] = fx
         force[i, 1] = fy
         torque[i] = tq

@@ -31,17 +31,17 @@ def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_po
 def compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt_slip,
                    force, torque, diss_hyst, diss_fric, elastic):
     """Pair forces then the per-disk gather. Tuples keep the signature short:
-    nbr = (nbr_start, nbr_list, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, fx, fy, ti, tj,
-    hyst, fric, stored); walls = (wall_xi, wall_dmax, side_walls, half_width);
+    nbr = (nbr_start, nbr_list, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, out[P, 8]);
+    walls = (wall_xi, wall_dmax, side_walls, half_width);
     prm = (k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin)."""
     nbr_start, nbr_list, nbr_pair = nbr
-    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = pairs
+    pi, pj, pxi, pdm, pout = pairs
     wall_xi, wall_dmax, side_walls, half_width = walls
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
-                dt_slip, pfx, pfy, pti, ptj, ph, pf, ps)
+                dt_slip, pout)
     gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                  pfx, pfy, pti, ptj, ph, pf, ps, wall_xi, wall_dmax, side_walls, half_width,
+                  pout, wall_xi, wall_dmax, side_walls, half_width,
                   k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
                   force, torque, diss_hyst, diss_fric, elastic)
 
@@ -52,13 +52,13 @@ def _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, in
                       drift):
     """Pair forces, then the fused gather + closing kick (+ next opening kick and drift)."""
     nbr_start, nbr_list, nbr_pair = nbr
-    pi, pj, pxi, pdm, pfx, pfy, pti, ptj, ph, pf, ps = pairs
+    pi, pj, pxi, pdm, pout = pairs
     wall_xi, wall_dmax, side_walls, half_width = walls
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
-                dt, pfx, pfy, pti, ptj, ph, pf, ps)
+                dt, pout)
     gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
-                nbr_pair, pfx, pfy, pti, ptj, ph, pf, ps, wall_xi, wall_dmax, side_walls,
+                nbr_pair, pout, wall_xi, wall_dmax, side_walls,
                 half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt,
                 force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2)
 

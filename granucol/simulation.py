@@ -126,7 +126,7 @@ class Simulation:
         pxi = np.empty(n_pairs)
         pdm = np.empty(n_pairs)
         history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, s.n, pxi, pdm)
-        work = tuple(np.zeros(n_pairs) for _ in range(7))
+        work = (np.zeros((n_pairs, 8)),)   # per-pair force record, see forces.pair_forces
         self._nbr = (nbr_start, nbr_list, nbr_pair)
         self._pairs = (pair_i, pair_j, pxi, pdm) + work
         self.ref_pos = s.pos.copy()
