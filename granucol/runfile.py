@@ -11,7 +11,10 @@ Layout (lengths in d, times t* = t sqrt(g/d), masses in m, energies in m g d):
                               rotational_energy, elastic_energy, dissipated_hysteresis,
                               dissipated_friction
   parameters/                 config (the TOML text) and every derived parameter as attributes
-  granucol/                   format, stage, results as attributes; state/ the last state
+  granucol/                   format, stage, results as attributes; state/ the last state;
+                              log: the stage's messages and progress lines (one string)
+The H5MD metadata strings (author, creator, box boundary) are fixed-length, as H5MD 1.1
+requires.
 A run is written to '<name>.partial' and renamed when complete, so a file with the final
 name is always a finished one.
 """
@@ -72,10 +75,10 @@ class RunWriter:
         f = self.f
         h = f.create_group("h5md")
         h.attrs["version"] = np.array([1, 1], dtype=np.int32)
-        h.create_group("author").attrs["name"] = _author()
+        _fixed_string_attr(h.create_group("author"), "name", _author())
         c = h.create_group("creator")
-        c.attrs["name"] = "granucol"
-        c.attrs["version"] = __version__
+        _fixed_string_attr(c, "name", "granucol")
+        _fixed_string_attr(c, "version", __version__)
         part = f.create_group("particles/all")
         box = part.create_group("box")
         box.attrs["dimension"] = np.int32(2)
@@ -111,6 +114,13 @@ class RunWriter:
     def flush(self):
         self.f.flush()
 
+    def write_log(self, lines):
+        """Store the stage's log (a list of text lines) as the string dataset granucol/log."""
+        g = self.f["granucol"]
+        if "log" in g:
+            del g["log"]
+        g.create_dataset("log", data="\n".join(lines))
+
     def finish(self, state: State, results: dict):
         """Write the final state and results, close, and move the file into place."""
         g = self.f["granucol"]
@@ -121,12 +131,21 @@ class RunWriter:
         self.f.close()
         os.replace(self.tmp, self.path)
 
-    def abandon(self):
-        """Close without moving into place (the .partial file stays for inspection)."""
+    def abandon(self, log_lines=None):
+        """Close without moving into place (the .partial file stays for inspection, with the
+        log when given)."""
         try:
+            if log_lines is not None:
+                self.write_log(log_lines)
             self.f.close()
         except Exception:  # noqa: BLE001 - closing after a failure
             pass
+
+
+def _fixed_string_attr(obj, name: str, text: str):
+    """A scalar fixed-length UTF-8 string attribute (h5py's default for str is variable-length)."""
+    data = text.encode("utf-8") or b" "
+    obj.attrs.create(name, data, dtype=h5py.string_dtype("utf-8", len(data)))
 
 
 def _author() -> str:
@@ -180,7 +199,7 @@ class RunFile:
     def _check(self):
         f = self.f
         try:
-            creator = f["h5md/creator"].attrs["name"]
+            creator = _plain(f["h5md/creator"].attrs["name"])
             fmt = int(f["granucol"].attrs["format"])
         except (KeyError, OSError, ValueError):
             raise GranucolError(f"{self.path}: not a granucol run file (no h5md/creator or granucol/ group)") from None
@@ -222,6 +241,14 @@ class RunFile:
             return read_state(self.f["granucol"])
         except (KeyError, OSError) as exc:
             raise GranucolError(f"{self.path}: damaged final state ({exc})") from None
+
+    def log(self) -> list:
+        """The stage's stored log lines ([] for files written before logs were kept)."""
+        g = self.f["granucol"]
+        if "log" not in g:
+            return []
+        text = _plain(g["log"][()])
+        return text.split("\n") if text else []
 
     def energies(self) -> dict:
         """{'time': [F], name: [F] ...} of every energy series (m g d)."""

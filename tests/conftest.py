@@ -27,6 +27,25 @@ def jammed_box(n=40, seed=3, half_width=3.0):
     return np.column_stack([x, y]), vel, omega, radius
 
 
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory):
+    """A folder with a tiny column prepared and collapsed once through the command line
+    (tiny.toml, tiny_prepared.h5, tiny.h5), run with --verbose; what it printed on stderr (not a
+    terminal) is in stderr.txt."""
+    import contextlib
+    import io
+
+    from granucol.cli import main
+    d = tmp_path_factory.mktemp("run")
+    cfg = d / "tiny.toml"
+    cfg.write_text(TINY_TOML)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert main(["collapse", str(cfg), "--verbose"]) == 0   # prepares the column itself
+    (d / "stderr.txt").write_text(err.getvalue())
+    return d
+
+
 @pytest.fixture
 def tiny_config(tmp_path):
     """Write a small, fast config (120 disks, a = 2) and return its path."""

@@ -8,14 +8,7 @@ import pytest
 from granucol.cli import main
 
 
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    from conftest import TINY_TOML
-    d = tmp_path_factory.mktemp("run")
-    cfg = d / "tiny.toml"
-    cfg.write_text(TINY_TOML)
-    assert main(["collapse", str(cfg), "--quiet"]) == 0   # prepares the column itself
-    return d
+# tiny_run (conftest.py): a 120-disk column prepared and collapsed once per session.
 
 
 def test_collapse_prepares_then_runs_to_arrest(tiny_run, capsys):
