@@ -26,6 +26,7 @@ from . import analysis
 from .config import Config, config_from_text
 from .errors import GranucolError, SimulationError
 from .model import column_geometry, model_parameters, si_scales
+from .progress import Reporter
 from .runfile import RunFile, RunWriter, partial_path
 from .simulation import Simulation, State
 
@@ -70,11 +71,10 @@ def _refuse_overwrite(path: Path, overwrite: bool, what: str):
 
 class Stepper:
     """Runs a Simulation to a step limit, calling event handlers at fixed step intervals
-    and printing progress lines every ``progress_seconds`` of wall clock."""
+    and telling a progress.Reporter after every chunk of steps."""
 
-    def __init__(self, sim: Simulation, label: str, progress_seconds: float, quiet=False):
-        self.sim, self.label = sim, label
-        self.progress_seconds, self.quiet = progress_seconds, quiet
+    def __init__(self, sim: Simulation, reporter: Reporter):
+        self.sim, self.reporter = sim, reporter
         self.events = []   # [interval_steps, handler]
         self.started = _time.perf_counter()
 
@@ -86,8 +86,6 @@ class Stepper:
         """Step until a handler returns True (-> True) or max_steps (-> False)."""
         sim = self.sim
         st = sim.state
-        last_print = _time.perf_counter()
-        start_step = st.step
         progress_steps = max(int(round(0.25 / sim.params.dt)), 1)
         while st.step < max_steps:
             intervals = [iv for iv, _ in self.events] + [progress_steps]
@@ -96,14 +94,8 @@ class Stepper:
             for iv, handler in self.events:
                 if st.step % iv == 0 and handler():
                     return True
-            now = _time.perf_counter()
-            if not self.quiet and now - last_print >= self.progress_seconds:
-                rate = (st.step - start_step) * st.n / (now - self.started)
-                e = sim.energies()
-                log(f"[{self.label}] t* = {st.time:8.2f} / {max_steps * sim.params.dt:.0f}  "
-                    f"{rate:.3g} disk-steps/s  E_kin = {e.kinetic:.3g} m g d  "
-                    f"elapsed {now - self.started:.0f} s")
-                last_print = now
+            self.reporter.progress(st.time, max_steps * sim.params.dt, st.step,
+                                   lambda: sim.energies().kinetic)
         return False
 
     @property
@@ -127,7 +119,8 @@ def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
     return d
 
 
-def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
+def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False,
+            verbose: bool = False) -> Path:
     """Settle a column between walls; write <output stem>_prepared.h5 and return its path."""
     out = cfg.prepared_path
     _refuse_overwrite(out, overwrite, "the prepared column")
@@ -138,13 +131,13 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
     state = State.at_rest(pos, radius, half_width=r0, side_walls=True)
     sim = Simulation(state, params)
     derived = _derived_parameters(cfg, params, n, r0)
-    if not quiet:
-        log(f"[prepare] {n} disks between walls at x = +/-{r0:.2f} d; dt = {params.dt:.3g} t* "
-            f"(t_c/{1 / cfg.run.dt_fraction:.0f}); settling (at most t* = {cfg.prepare.max_time:g})")
+    rep = Reporter("prepare", quiet, verbose, cfg.run.progress_interval)
+    rep.message(f"{n} disks between walls at x = +/-{r0:.2f} d; dt = {params.dt:.3g} t* "
+                f"(t_c/{1 / cfg.run.dt_fraction:.0f}); settling (at most t* = {cfg.prepare.max_time:g})")
     writer = RunWriter(out, "prepared", cfg.text, derived, state)
     try:
         writer.append_frame(state, sim.energies())
-        stepper = Stepper(sim, "prepare", cfg.run.progress_interval, quiet)
+        stepper = Stepper(sim, rep)
         last = {"height": math.inf}
 
         def frame():
@@ -157,6 +150,8 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
             h = analysis.column_height(state.pos, state.radius, r0)
             ke = (e.kinetic + e.rotational) / n
             settled = ke < cfg.prepare.rest_kinetic_energy and abs(h - last["height"]) < cfg.prepare.rest_height_change
+            rep.detail(f"check t* = {state.time:.2f}: E_kin/N = {ke:.3g} m g d, height {h:.3f} d "
+                       f"(change {abs(h - last['height']):.3g} d){' -> at rest' if settled else ''}")
             last["height"] = h
             return settled
 
@@ -175,22 +170,24 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
                    "wall_seconds": stepper.wall_seconds}
         for k, v in results.items():
             writer.f["parameters"].attrs[k] = v
+        rep.close()
+        rep.message(f"settled at t* = {state.time:.1f}: H0 = {h0:.2f} d, R0 = {r0:.2f} d, "
+                    f"a = {h0 / r0:.3f}; {stepper.wall_seconds:.1f} s; writing {out}")
+        writer.write_log(rep.lines)
         writer.finish(sim.snapshot(), results)
-    except BaseException:
-        writer.abandon()
+    except BaseException as exc:
+        rep.close()
+        rep.detail(f"stopped: {type(exc).__name__}: {exc}")
+        writer.abandon(rep.lines)
         raise
-    if not quiet:
-        log(f"[prepare] settled at t* = {state.time:.1f}: H0 = {h0:.2f} d, R0 = {r0:.2f} d, "
-            f"a = {h0 / r0:.3f}; {stepper.wall_seconds:.1f} s; wrote {out}")
     return out
 
 
-def _load_prepared(cfg: Config, quiet: bool) -> tuple[State, dict]:
+def _load_prepared(cfg: Config, rep: Reporter) -> tuple[State, dict]:
     path = cfg.prepared_path
     if not path.exists():
-        if not quiet:
-            log(f"[collapse] no prepared column at {path}: preparing it first")
-        prepare(cfg, quiet=quiet)
+        rep.message(f"no prepared column at {path}: preparing it first")
+        prepare(cfg, quiet=rep.quiet, verbose=rep.verbose)
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
@@ -204,11 +201,13 @@ def _load_prepared(cfg: Config, quiet: bool) -> tuple[State, dict]:
         return pf.state(), pf.parameters
 
 
-def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
+def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False,
+             verbose: bool = False) -> Path:
     """Remove the walls of the prepared column and run until the deposit is at rest."""
     out = cfg.output_path
     _refuse_overwrite(out, overwrite, "the run file")
-    state, prep = _load_prepared(cfg, quiet)
+    rep = Reporter("collapse", quiet, verbose, cfg.run.progress_interval)
+    state, prep = _load_prepared(cfg, rep)
     params = model_parameters(cfg)
     n, r0 = state.n, float(prep["half_width"])
     state.step, state.time = 0, 0.0
@@ -221,13 +220,12 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
     e_start = sim.energies()
     derived = _derived_parameters(cfg, params, n, r0)
     derived.update({k: prep[k] for k in ("initial_height", "aspect_ratio", "settle_time")})
-    if not quiet:
-        log(f"[collapse] {n} disks, a = {prep['aspect_ratio']:.3f}, walls removed; "
-            f"running to arrest (at most t* = {cfg.run.max_time:g})")
+    rep.message(f"{n} disks, a = {prep['aspect_ratio']:.3f}, walls removed; "
+                f"running to arrest (at most t* = {cfg.run.max_time:g})")
     writer = RunWriter(out, "collapse", cfg.text, derived, state)
     try:
         writer.append_frame(state, e_start)
-        stepper = Stepper(sim, "collapse", cfg.run.progress_interval, quiet)
+        stepper = Stepper(sim, rep)
         last = {"dep": None, "time": 0.0}
         arrest = {"time": math.nan}
 
@@ -249,6 +247,10 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
                          and abs(dep.n_deposit - prev.n_deposit) <= max(1, n // 1000))
             if quiet_now:
                 arrest["time"] = prev_time
+            rep.detail(f"check t* = {state.time:.2f}: " + (
+                f"deposit {dep.n_deposit} disks, E_kin/N = {dep.kinetic_per_disk:.3g} m g d, "
+                f"H_f = {dep.height:.3f} d, R_f = {dep.spread:.3f} d" if dep.n_deposit
+                else "no disk at rest yet") + (" -> arrested" if quiet_now else ""))
             return quiet_now
 
         out_steps = max(int(round(cfg.run.output_interval / params.dt)), 1)
@@ -261,11 +263,14 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False) -> Path:
                    "initial_potential_energy": e_start.potential,
                    "wall_seconds": stepper.wall_seconds, "rebuilds": sim.rebuilds,
                    "steps": state.step}
-        writer.finish(sim.snapshot(), results)
-    except BaseException:
-        writer.abandon()
-        raise
-    if not quiet:
+        rep.close()
         status = f"arrested at t* = {arrest['time']:.1f}" if done else f"not arrested by t* = {state.time:.1f} (run.max_time)"
-        log(f"[collapse] {status}; {stepper.wall_seconds:.1f} s; wrote {out}")
+        rep.message(f"{status}; {stepper.wall_seconds:.1f} s; writing {out}")
+        writer.write_log(rep.lines)
+        writer.finish(sim.snapshot(), results)
+    except BaseException as exc:
+        rep.close()
+        rep.detail(f"stopped: {type(exc).__name__}: {exc}")
+        writer.abandon(rep.lines)
+        raise
     return out
