@@ -9,20 +9,85 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib import cm, colors as mcolors  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 STRIPE_COLOURS = ("#1f4e79", "#e0a526")   # alternating bands
+COLOR_MODES = ("stripe", "speed", "rotation")
+FLOOR_COLOUR = "0.55"
 
 
-def draw_disks(ax, pos, radius, stripe, r0):
-    """Disks as circles in units of R0, coloured by alternating tracer stripe."""
-    colours = np.array(STRIPE_COLOURS)[stripe % 2]
+def draw_disks(ax, pos, radius, stripe, r0, facecolors=None):
+    """Disks as circles at their true radii, in units of R0 (pos [N, 2] and radius [N] in d),
+    coloured by alternating tracer stripe unless facecolors ([N] colours) are given; the
+    floor y = 0 as a line. Returns the EllipseCollection."""
+    if facecolors is None:
+        facecolors = np.array(STRIPE_COLOURS)[stripe % 2]
     d = 2.0 * radius / r0
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), offsets=pos / r0,
-                                        units="xy", offset_transform=ax.transData,
-                                        facecolors=colours, edgecolors="none"))
+    coll = EllipseCollection(d, d, np.zeros_like(d), offsets=pos / r0, units="xy",
+                             offset_transform=ax.transData, facecolors=facecolors,
+                             edgecolors="none")
+    ax.add_collection(coll)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_aspect("equal")
+    return coll
+
+
+def draw_floor(ax, depth):
+    """A grey band below y = 0 (depth in the axes' units) marking the floor."""
+    ax.axhspan(-depth, 0.0, color=FLOOR_COLOUR, lw=0, zorder=0)
+
+
+class DiskColours:
+    """Face colours of the disks for one colour mode, with limits shared by all frames.
+
+    stripe: alternating tracer stripes; speed: |v| in sqrt(g d), 0 to the largest speed of
+    the frames given (viridis); rotation: omega in sqrt(g/d), symmetric about 0 up to the
+    99th percentile of |omega| (coolwarm)."""
+
+    def __init__(self, mode: str, frames: list):
+        if mode not in COLOR_MODES:
+            raise ValueError(f"colour mode '{mode}': use one of {', '.join(COLOR_MODES)}")
+        self.mode = mode
+        self.mappable = None
+        if mode == "speed":
+            vmax = max(float(np.max(np.hypot(f["vel"][:, 0], f["vel"][:, 1]))) for f in frames)
+            self.mappable = cm.ScalarMappable(
+                mcolors.Normalize(0.0, max(vmax, 1e-6)), "viridis")
+            self.label = "speed |v| / sqrt(g d)"
+        elif mode == "rotation":
+            om = np.concatenate([np.abs(f["omega"]) for f in frames])
+            vmax = float(np.percentile(om, 99)) if om.size else 1.0
+            self.mappable = cm.ScalarMappable(
+                mcolors.Normalize(-max(vmax, 1e-6), max(vmax, 1e-6)), "coolwarm")
+            self.label = "angular velocity omega / sqrt(g/d) (counter-clockwise > 0)"
+
+    def __call__(self, frame):
+        if self.mode == "stripe":
+            return np.array(STRIPE_COLOURS)[frame["stripe"] % 2]
+        if self.mode == "speed":
+            return self.mappable.to_rgba(np.hypot(frame["vel"][:, 0], frame["vel"][:, 1]))
+        return self.mappable.to_rgba(frame["omega"])
+
+
+def view_limits(run, frames: list) -> tuple:
+    """(xmax, ymax) in R0 for a view of frames: x frames the final deposit of the last frame,
+    not the few disks rolling away (see analysis.deposit_mask); y the highest disk top."""
+    from .analysis import deposit_mask
+    r0 = float(run.parameters["half_width"])
+    last = frames[-1]
+    dep = deposit_mask(last["pos"], last["radius"], last["vel"], last["omega"])
+    if not dep.any():
+        dep[:] = True
+    xmax = 1.25 * float(np.max(np.abs(last["pos"][dep, 0]) + last["radius"][dep])) / r0
+    ymax = max(float(np.max(f["pos"][:, 1] + f["radius"])) for f in frames) / r0
+    return max(xmax, 1.1), ymax
+
+
+def frames_at_times(run, times) -> list[int]:
+    """Frame indices nearest to each requested time t* (in the order given)."""
+    ft = run.frame_times()
+    return [int(np.argmin(np.abs(ft - t))) for t in times]
 
 
 def snapshot_times(times, count=4):
@@ -31,34 +96,37 @@ def snapshot_times(times, count=4):
     return [int(i) for i in idx]
 
 
-def figure_snapshots(run, path: Path, frames=None):
-    """Figure 1: the column at a few times, x and y in R0."""
+def figure_snapshots(run, path: Path, frames=None, color: str = "stripe", dpi: int = 110):
+    """Figure 1: the column at a few frames (indices; default four spread over the run), one
+    panel each, x and y in R0, disks at true radii coloured by ``color`` (see DiskColours),
+    the floor, and the walls x = +/-R0 for a prepared column. The format follows the suffix
+    of path (PNG, PDF, SVG, ...)."""
     r0 = float(run.parameters["half_width"])
     times = run.frame_times()
     frames = snapshot_times(times) if frames is None else frames
     data = [run.frame(i) for i in frames]
-    # frame the deposit, not the few disks rolling away (see analysis.deposit_mask)
-    from .analysis import deposit_mask
-    last = data[-1]
-    dep = deposit_mask(last["pos"], last["radius"], last["vel"], last["omega"])
-    if not dep.any():
-        dep[:] = True
-    xmax = 1.25 * float(np.max(np.abs(last["pos"][dep, 0]) + last["radius"][dep])) / r0
-    ymax = max(float(np.max(f["pos"][:, 1] + f["radius"])) for f in data) / r0
+    colours = DiskColours(color, data)
+    xmax, ymax = view_limits(run, data)
     panel_h = min(max(8.0 * ymax / (2.2 * xmax), 0.8), 4.0)
     fig, axes = plt.subplots(len(data), 1, figsize=(8, 0.8 + (panel_h + 0.3) * len(data)),
-                             sharex=True, squeeze=False)
+                             sharex=True, squeeze=False, layout="compressed")
     for ax, f in zip(axes[:, 0], data):
-        draw_disks(ax, f["pos"], f["radius"], f["stripe"], r0)
+        draw_disks(ax, f["pos"], f["radius"], f["stripe"], r0, colours(f))
+        draw_floor(ax, 0.05 * ymax)
+        if run.stage == "prepared":
+            for x in (-1.0, 1.0):
+                ax.axvline(x, color="k", lw=1.2)
         ax.set_xlim(-1.05 * xmax, 1.05 * xmax)
         ax.set_ylim(-0.05 * ymax, 1.05 * ymax)
         ax.set_ylabel("y / R0")
-        ax.text(0.01, 0.9, f"t* = {f['time']:.1f}", transform=ax.transAxes, va="top")
+        ax.set_title(f"t* = {f['time']:.1f}", loc="left", fontsize="medium")
     axes[-1, 0].set_xlabel("x / R0")
+    if colours.mappable is not None:
+        fig.colorbar(colours.mappable, ax=axes[:, 0].tolist(), label=colours.label,
+                     shrink=min(1.0, 0.9 / len(data) + 0.3))
     a = run.parameters["aspect_ratio"]
     fig.suptitle(f"a = {a:.2f}, N = {run.parameters['n_particles']}, mu = {run.parameters['friction']:.2g}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 

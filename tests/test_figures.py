@@ -1,0 +1,109 @@
+"""granucol plot and granucol movie on the tiny run: formats, colours, times, fallback."""
+import numpy as np
+import pytest
+from PIL import Image
+
+from granucol import movie, plotting
+from granucol.cli import main
+from granucol.runfile import RunFile
+
+
+def _share(png, colour, tol=12):
+    """Fraction of the pixels of a PNG within tol of an RGB colour given as '#rrggbb'."""
+    rgb = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    target = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+    return float(np.mean(np.all(np.abs(rgb - target) <= tol, axis=-1)))
+
+
+@pytest.mark.parametrize("suffix, magic", [(".png", b"\x89PNG"), (".pdf", b"%PDF"),
+                                           (".svg", b"<?xml")])
+def test_plot_format_follows_the_suffix(tiny_run, tmp_path, capsys, suffix, magic):
+    out = tmp_path / f"fig{suffix}"
+    assert main(["plot", str(tiny_run / "tiny.h5"), "--times", "0,10,40", "-o", str(out)]) == 0
+    assert out.read_bytes()[:len(magic)] == magic
+    cap = capsys.readouterr()
+    assert f"figure: {out}" in cap.out
+    assert "t* = 40 is outside the stored frames" in cap.err   # the run ends near t* = 33
+
+
+def test_plot_draws_stripes_floor_and_true_radii(tiny_run, tmp_path, capsys):
+    out = tmp_path / "stripes.png"
+    assert main(["plot", str(tiny_run / "tiny.h5"), "--times", "0", "-o", str(out), "--dpi", "60"]) == 0
+    a, b = (_share(out, c) for c in plotting.STRIPE_COLOURS)
+    assert a > 0.02 and b > 0.01               # both stripe colours are there
+    assert _share(out, "#8c8c8c") > 0.005      # the grey floor band (FLOOR_COLOUR 0.55)
+    # the disks are circles in data units (R0) of their true diameters, at their centres
+    import matplotlib.pyplot as plt
+    with RunFile(tiny_run / "tiny.h5") as run:
+        fr = run.frame(0)
+        r0 = float(run.parameters["half_width"])
+    fig, ax = plt.subplots()
+    coll = plotting.draw_disks(ax, fr["pos"], fr["radius"], fr["stripe"], r0)
+    np.testing.assert_allclose(coll.get_offsets(), fr["pos"] / r0)
+    # a disk of radius r drawn in units of R0 covers the same area fraction as r/R0 implies
+    ax.set_xlim(-2, 2)
+    ax.set_ylim(0, 4)
+    ax.set_aspect("equal")
+    fig.set_size_inches(4, 4)
+    fig.subplots_adjust(0, 0, 1, 1)
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(int)
+    plt.close(fig)
+    painted = np.mean(np.any(np.abs(img - 255) > 30, axis=-1))
+    inside = (np.abs(fr["pos"][:, 0] / r0) < 2) & (fr["pos"][:, 1] / r0 < 4)
+    expected = np.sum(np.pi * (fr["radius"][inside] / r0) ** 2) / 16.0
+    assert painted == pytest.approx(expected, rel=0.1)
+
+
+@pytest.mark.parametrize("color", ["speed", "rotation"])
+def test_plot_colour_modes_have_a_colour_bar(tiny_run, tmp_path, capsys, color):
+    out = tmp_path / f"{color}.png"
+    assert main(["plot", str(tiny_run / "tiny.h5"), "--color", color, "--times", "5",
+                 "-o", str(out), "--dpi", "60"]) == 0
+    assert _share(out, plotting.STRIPE_COLOURS[1]) < 0.001     # no stripe colours
+    with RunFile(tiny_run / "tiny.h5") as run:
+        frames = [run.frame(i) for i in plotting.frames_at_times(run, [5])]
+    colours = plotting.DiskColours(color, frames)
+    assert colours.mappable is not None
+    rgba = colours(frames[0])
+    assert rgba.shape == (120, 4) and len(np.unique(rgba[:, 0])) > 10   # colours vary
+
+
+def test_plot_rejects_bad_times_and_colours(tiny_run, capsys):
+    for bad in (["--times", "a,b"], ["--color", "pink"]):
+        with pytest.raises(SystemExit) as exc:
+            main(["plot", str(tiny_run / "tiny.h5"), *bad])
+        assert exc.value.code == 2
+
+
+def test_movie_gif_has_one_image_per_frame(tiny_run, tmp_path, capsys):
+    out = tmp_path / "m.gif"
+    assert main(["movie", str(tiny_run / "tiny.h5"), str(out), "--every", "4", "--width", "400"]) == 0
+    assert "Pillow" in capsys.readouterr().out
+    with RunFile(tiny_run / "tiny.h5") as run:
+        n = len(run.frame_times())
+    im = Image.open(out)
+    assert im.format == "GIF" and im.size[0] == 400
+    assert im.n_frames == len(range(0, n, 4)) + (0 if (n - 1) % 4 == 0 else 1)
+
+
+def test_movie_mp4_without_ffmpeg_falls_back_to_gif(tiny_run, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(movie, "find_ffmpeg", lambda: None)
+    out = tmp_path / "m.mp4"
+    assert main(["movie", str(tiny_run / "tiny.h5"), str(out), "--every", "8", "--width", "320"]) == 0
+    said = capsys.readouterr().out
+    assert "ffmpeg was not found" in said and str(tmp_path / "m.gif") in said
+    assert not out.exists() and Image.open(tmp_path / "m.gif").format == "GIF"
+
+
+@pytest.mark.skipif(movie.find_ffmpeg() is None, reason="no ffmpeg on this machine")
+def test_movie_mp4_with_ffmpeg(tiny_run, tmp_path, capsys):
+    out = tmp_path / "m.mp4"
+    assert main(["movie", str(tiny_run / "tiny.h5"), str(out), "--every", "8", "--width", "320"]) == 0
+    assert "ffmpeg" in capsys.readouterr().out
+    assert out.read_bytes()[4:8] == b"ftyp"
+
+
+def test_movie_rejects_unknown_suffix(tiny_run, tmp_path, capsys):
+    assert main(["movie", str(tiny_run / "tiny.h5"), str(tmp_path / "m.txt")]) == 2
+    assert "unknown movie format" in capsys.readouterr().err
