@@ -180,3 +180,40 @@ def format_report(rep: dict) -> str:
     ]
     w = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)
+
+
+def run_summary(run) -> str:
+    """What a run file (runfile.RunFile) holds, in a few lines: stage and how it ended, N and
+    the column, frames and times (t*), physics, and the stored log."""
+    prm, attrs = run.parameters, run.attrs
+    f = run.f
+    ft = run.frame_times()
+    n_frames = len(ft)
+    step_t = float(np.median(np.diff(ft))) if n_frames > 1 else 0.0
+    creator = f["h5md/creator"].attrs
+    h5md = ".".join(str(v) for v in f["h5md"].attrs["version"])
+    from .runfile import _plain
+    made = f"granucol {_plain(creator['version'])}, H5MD {h5md}, by {_plain(f['h5md/author'].attrs['name'])}"
+    if run.stage == "collapse":
+        ended = (f"arrested at t* = {attrs['arrest_time']:.1f}" if attrs.get("arrested")
+                 else "not arrested (stopped at run.max_time)")
+        end = (f"end t* = {attrs['end_time']:.1f}, {int(attrs['steps'])} steps of "
+               f"dt = {prm['dt']:.3g} t*")
+    else:
+        ended = f"at rest at t* = {attrs.get('settle_time', float('nan')):.1f}"
+        end = f"dt = {prm['dt']:.3g} t*"
+    stripes = int(np.max(f["particles/all/stripe"][()])) + 1
+    h0, r0 = prm.get("initial_height", math.nan), prm["half_width"]
+    rows = [
+        ("file", f"{run.path} ({made})"),
+        ("stage", f"{run.stage}: {ended}; {end}; {attrs.get('wall_seconds', math.nan):.1f} s wall"),
+        ("disks", f"N = {prm['n_particles']}, a = H0/R0 = {prm.get('aspect_ratio', math.nan):.3f} "
+                  f"(H0 = {h0:.2f} d, R0 = {r0:.2f} d), {stripes} tracer stripes"),
+        ("frames", f"{n_frames}, t* = {ft[0]:.1f} .. {ft[-1]:.1f} (every {step_t:.3g})"),
+        ("physics", f"mu = {prm['friction']:.3g} (walls {prm['wall_friction']:.3g}), "
+                    f"eps = {prm['restitution']:.3g}, kL* = {prm['kappa_loading']:.3g}, "
+                    f"kU* = {prm['kappa_unloading']:.3g}, seed {prm['seed']}"),
+        ("log", f"{len(run.log())} lines (granucol info --log)"),
+    ]
+    w = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)

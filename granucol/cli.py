@@ -1,4 +1,4 @@
-"""Command line: granucol prepare | collapse | analyze | verify.
+"""Command line: granucol prepare | collapse | analyze | verify | info | plot | movie | export.
 
 Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
 2 bad input (config, file, arguments). Heavy imports happen inside the handlers so that
@@ -19,6 +19,29 @@ EXAMPLES = """examples:
   granucol analyze configs/quick.h5        height, spread and energies
   granucol analyze configs/quick.h5 --json --plot figures/
   granucol verify --plot docs/figures      verification cases against analytic results
+  granucol info configs/quick.h5           what a run file holds
+  granucol plot configs/quick.h5 --times 0,10,40 -o fig1.pdf
+  granucol movie configs/quick.h5 collapse.mp4    (a GIF when ffmpeg is missing)
+  granucol export configs/quick.h5 --xdmf --vtk vtk/ --lammps-dump quick.dump
+"""
+
+PREPARE_EXAMPLES = """examples:
+  granucol prepare configs/quick.toml              writes configs/quick_prepared.h5
+  granucol prepare configs/quick.toml --overwrite --verbose
+"""
+
+COLLAPSE_EXAMPLES = """examples:
+  granucol collapse configs/quick.toml             prepares first if needed; writes configs/quick.h5
+  granucol collapse configs/quick.toml --quiet 2> /dev/null
+On a terminal a progress bar shows t*, steps/s, kinetic energy and an upper bound of the time
+left (runs stop at arrest, often before run.max_time); otherwise a line every
+run.progress_interval seconds. The log is also stored in the run file (granucol info --log).
+"""
+
+ANALYZE_EXAMPLES = """examples:
+  granucol analyze configs/quick.h5
+  granucol analyze configs/quick.h5 --json > quick.json
+  granucol analyze configs/quick.h5 --csv quick.csv --plot figures/
 """
 
 
@@ -26,7 +49,7 @@ def _prepare(args):
     from .config import load_config
     from .stages import prepare
     cfg = load_config(args.config)
-    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet, verbose=args.verbose)
     return 0
 
 
@@ -34,7 +57,7 @@ def _collapse(args):
     from .config import load_config
     from .stages import collapse
     cfg = load_config(args.config)
-    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet)
+    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet, verbose=args.verbose)
     return 0
 
 
@@ -46,6 +69,11 @@ def _analyze(args):
         if args.plot:
             from .plotting import write_figures
             rep["figures"] = [str(p) for p in write_figures(run, args.plot)]
+    if args.csv:
+        from .export import write_report_csv
+        write_report_csv(rep, args.csv)
+        if args.csv == "-":
+            return 0
     if args.json:
         print(json.dumps(rep, indent=2))
     else:
@@ -86,24 +114,30 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("prepare", help="settle a column between walls",
                        description="Place disks at random between two walls and let them settle "
-                                   "under gravity until at rest. Writes <output stem>_prepared.h5.")
+                                   "under gravity until at rest. Writes <output stem>_prepared.h5.",
+                       epilog=PREPARE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", help="TOML config file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing prepared file")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_verbosity(p)
     p.set_defaults(func=_prepare)
 
     p = sub.add_parser("collapse", help="remove the walls and run until the deposit is at rest",
                        description="Start from the prepared column (preparing it first when it "
-                                   "is missing), remove the walls, run to arrest or run.max_time.")
+                                   "is missing), remove the walls, run to arrest or run.max_time.",
+                       epilog=COLLAPSE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", help="TOML config file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing run file")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_verbosity(p)
     p.set_defaults(func=_collapse)
 
     p = sub.add_parser("analyze", help="height, spread and energy budget of a run",
-                       description="Report the final deposit and energies of a collapse run.")
+                       description="Report the final deposit and energies of a collapse run.",
+                       epilog=ANALYZE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run", help="run file written by 'granucol collapse'")
     p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--csv", metavar="FILE",
+                   help="also write the report as CSV (a header row and one row; '-' for stdout "
+                        "instead of the table)")
     p.add_argument("--plot", metavar="DIR", help="write Figures 1 and 2 as PNG into DIR")
     p.set_defaults(func=_analyze)
 
@@ -117,7 +151,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only this case (repeatable): elastic, restitution, repeated, unequal, "
                         "oblique, spin, rolling, gas, resting")
     p.set_defaults(func=_verify)
+
+    _add_info_parser(sub)
+    _add_plot_parser(sub)
+    _add_movie_parser(sub)
+    _add_export_parser(sub)
     return parser
+
+
+def _add_verbosity(p):
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress or messages on stderr (the run file still keeps the log)")
+    g.add_argument("-v", "--verbose", action="store_true",
+                   help="also a line for every rest/arrest check")
 
 
 def main(argv=None) -> int:
@@ -130,6 +177,193 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("granucol: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:   # output piped into a reader that stopped early (| head)
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+
+
+
+# -- granucol info ------------------------------------------------------------------------------
+INFO_EXAMPLES = """examples:
+  granucol info configs/quick.h5
+  granucol info configs/quick_prepared.h5 --parameters
+  granucol info configs/quick.h5 --log
+"""
+
+
+def _info(args):
+    from .analysis import run_summary
+    from .runfile import RunFile
+    with RunFile(args.run) as run:
+        print(run_summary(run))
+        if args.parameters:
+            print("parameters:")
+            for k, v in sorted(run.parameters.items()):
+                print(f"  {k} = {v}")
+        if args.log:
+            lines = run.log()
+            print("log:" if lines else "log: (none stored)")
+            for line in lines:
+                print(f"  {line}")
+    return 0
+
+
+def _add_info_parser(sub):
+    p = sub.add_parser("info", help="what a run file holds",
+                       description="Stage, N, aspect ratio, frames and times, physics and how "
+                                   "the run ended, in a few lines.",
+                       epilog=INFO_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="run file (prepared column or collapse)")
+    p.add_argument("--parameters", action="store_true", help="also every stored parameter")
+    p.add_argument("--log", action="store_true", help="also the stored log of the run")
+    p.set_defaults(func=_info)
+
+
+# -- granucol plot ------------------------------------------------------------------------------
+PLOT_EXAMPLES = """examples:
+  granucol plot configs/quick.h5                         four snapshots -> configs/quick_snapshots.png
+  granucol plot configs/quick.h5 --times 0,10,40 -o fig1.pdf
+  granucol plot configs/quick.h5 --color speed -o speed.svg
+Times are in t* (nearest stored frame); x and y in units of R0.
+"""
+
+
+def _times(text: str):
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}': give times in t* separated by commas, e.g. 0,10,40") from None
+    if not values:
+        raise argparse.ArgumentTypeError("give at least one time")
+    return values
+
+
+def _plot(args):
+    from pathlib import Path
+
+    from .plotting import figure_snapshots, frames_at_times
+    from .runfile import RunFile
+    with RunFile(args.run) as run:
+        out = Path(args.output) if args.output else Path(run.path).with_name(Path(run.path).stem + "_snapshots.png")
+        frames = None
+        if args.times:
+            frames = frames_at_times(run, args.times)
+            ft = run.frame_times()
+            for t, i in zip(args.times, frames):
+                if abs(ft[i] - t) > 0.51 * (ft[-1] - ft[0]) / max(len(ft) - 1, 1):
+                    print(f"granucol: t* = {t:g} is outside the stored frames; using t* = {ft[i]:.1f}",
+                          file=sys.stderr)
+        try:
+            figure_snapshots(run, out, frames, color=args.color, dpi=args.dpi)
+        except ValueError as exc:   # matplotlib: unknown output format
+            raise GranucolError(f"{out}: {exc}") from None
+        except OSError as exc:
+            raise GranucolError(f"{out}: cannot write the figure ({exc.strerror or exc})") from None
+    print(f"figure: {out}")
+    return 0
+
+
+def _add_plot_parser(sub):
+    p = sub.add_parser("plot", help="snapshots of a run (the paper's Figure 1)",
+                       description="Draw the disks as circles at their true radii, with the "
+                                   "floor, at chosen times, one panel each. The format follows "
+                                   "the output suffix (.png, .pdf, .svg).",
+                       epilog=PLOT_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="run file (prepared column or collapse)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="figure file (default: <run stem>_snapshots.png beside the run)")
+    p.add_argument("--times", type=_times, metavar="T,T,...",
+                   help="times t* of the panels (default: four spread over the run)")
+    p.add_argument("--color", choices=("stripe", "speed", "rotation"), default="stripe",
+                   help="colour the disks by tracer stripe (default), speed |v| or angular velocity")
+    p.add_argument("--dpi", type=int, default=150, help="resolution of raster output (default 150)")
+    p.set_defaults(func=_plot)
+
+
+# -- granucol movie -----------------------------------------------------------------------------
+MOVIE_EXAMPLES = """examples:
+  granucol movie configs/quick.h5 collapse.mp4       ffmpeg when found, else collapse.gif
+  granucol movie configs/quick.h5 collapse.gif --every 2 --fps 10 --color speed
+ffmpeg is looked for on PATH and in the optional imageio-ffmpeg package
+(pip install 'granucol[movie]').
+"""
+
+
+def _movie(args):
+    from .movie import write_movie
+    from .runfile import RunFile
+    with RunFile(args.run) as run:
+        path, how = write_movie(run, args.output, color=args.color, fps=args.fps,
+                                every=args.every, width_px=args.width)
+    print(f"movie: {path} (written with {how})")
+    return 0
+
+
+def _add_movie_parser(sub):
+    p = sub.add_parser("movie", help="animate a run (MP4 with ffmpeg, else GIF)",
+                       description="Animate the stored frames with the time in t*. Video "
+                                   "suffixes (.mp4) use ffmpeg when it is found and fall back "
+                                   "to an animated GIF through Pillow (saying so); .gif always "
+                                   "uses Pillow.",
+                       epilog=MOVIE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="run file (prepared column or collapse)")
+    p.add_argument("output", help="movie file, .mp4 or .gif")
+    p.add_argument("--color", choices=("stripe", "speed", "rotation"), default="stripe",
+                   help="colour the disks by tracer stripe (default), speed or angular velocity")
+    p.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
+    p.add_argument("--every", type=int, default=1, metavar="K", help="use every K-th stored frame")
+    p.add_argument("--width", type=int, default=800, metavar="PX", help="width in pixels (default 800)")
+    p.set_defaults(func=_movie)
+
+
+# -- granucol export ----------------------------------------------------------------------------
+EXPORT_EXAMPLES = """examples:
+  granucol export configs/quick.h5 --xdmf                 configs/quick.xdmf: open it in ParaView
+  granucol export configs/quick.h5 --vtk vtk/             vtk/quick_00000.vtp ... and vtk/quick.pvd
+  granucol export configs/quick.h5 --lammps-dump quick.dump   for OVITO, LIGGGHTS/LAMMPS tools
+Units: lengths in d (mean disk diameter), time in t*, velocity in sqrt(g d); z = 0.
+"""
+
+
+def _export(args):
+    from . import export
+    from .runfile import RunFile
+    if not (args.xdmf or args.vtk or args.lammps_dump):
+        raise GranucolError("export: give at least one of --xdmf, --vtk DIR, --lammps-dump FILE")
+    with RunFile(args.run) as run:
+        written = []
+        try:
+            if args.xdmf:
+                path = None if args.xdmf is True else args.xdmf
+                written.append(("xdmf", export.write_xdmf(run, path, every=args.every)))
+            if args.vtk:
+                written.append(("vtk", export.write_vtk(run, args.vtk, every=args.every)))
+            if args.lammps_dump:
+                written.append(("lammps dump", export.write_lammps_dump(run, args.lammps_dump,
+                                                                        every=args.every)))
+        except OSError as exc:
+            raise GranucolError(f"export: cannot write ({exc})") from None
+        n = len(export.frame_indices(run, args.every))
+    for kind, path in written:
+        print(f"{kind}: {path} ({n} frames)")
+    return 0
+
+
+def _add_export_parser(sub):
+    p = sub.add_parser("export", help="write files for ParaView, OVITO, LAMMPS tools",
+                       description="Export the trajectory of a run: an XDMF sidecar that lets "
+                                   "ParaView read the HDF5 file itself, XML VTK point files per "
+                                   "frame with a .pvd time series, or a LAMMPS text dump.",
+                       epilog=EXPORT_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="run file (prepared column or collapse)")
+    p.add_argument("--xdmf", nargs="?", const=True, metavar="FILE",
+                   help="write an XDMF sidecar (default: the run file with suffix .xdmf)")
+    p.add_argument("--vtk", metavar="DIR", help="write <stem>_NNNNN.vtp per frame and <stem>.pvd into DIR")
+    p.add_argument("--lammps-dump", metavar="FILE", help="write a LAMMPS text dump")
+    p.add_argument("--every", type=int, default=1, metavar="K",
+                   help="export every K-th stored frame (the last always)")
+    p.set_defaults(func=_export)
 
 
 if __name__ == "__main__":
