@@ -1,4 +1,5 @@
-"""Command line: granucol prepare | collapse | analyze | verify | info | plot | movie | export.
+"""Command line: granucol prepare | collapse | analyze | verify | bench | info | plot | movie |
+export.
 
 Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
 2 bad input (config, file, arguments). Heavy imports happen inside the handlers so that
@@ -16,9 +17,11 @@ from .errors import GranucolError, SimulationError
 EXAMPLES = """examples:
   granucol prepare configs/quick.toml      settle the column (writes quick_prepared.h5)
   granucol collapse configs/quick.toml     remove the walls, run to arrest (writes quick.h5)
+  granucol collapse configs/quick.toml --resume   go on from the last checkpoint
   granucol analyze configs/quick.h5        height, spread and energies
   granucol analyze configs/quick.h5 --json --plot figures/
   granucol verify --plot docs/figures      verification cases against analytic results
+  granucol bench --n 5000 --threads 1,2    throughput of the collapse kernels
   granucol info configs/quick.h5           what a run file holds
   granucol plot configs/quick.h5 --times 0,10,40 -o fig1.pdf
   granucol movie configs/quick.h5 collapse.mp4    (a GIF when ffmpeg is missing)
@@ -28,11 +31,13 @@ EXAMPLES = """examples:
 PREPARE_EXAMPLES = """examples:
   granucol prepare configs/quick.toml              writes configs/quick_prepared.h5
   granucol prepare configs/quick.toml --overwrite --verbose
+  granucol prepare configs/quick.toml --resume     go on from quick_prepared.h5.checkpoint
 """
 
 COLLAPSE_EXAMPLES = """examples:
   granucol collapse configs/quick.toml             prepares first if needed; writes configs/quick.h5
   granucol collapse configs/quick.toml --quiet 2> /dev/null
+  granucol collapse configs/quick.toml --resume    after a kill, Ctrl-C or SIGTERM
 On a terminal a progress bar shows t*, steps/s, kinetic energy and an upper bound of the time
 left (runs stop at arrest, often before run.max_time); otherwise a line every
 run.progress_interval seconds. The log is also stored in the run file (granucol info --log).
@@ -49,7 +54,7 @@ def _prepare(args):
     from .config import load_config
     from .stages import prepare
     cfg = load_config(args.config)
-    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet, verbose=args.verbose)
+    prepare(cfg, overwrite=args.overwrite, quiet=args.quiet, resume=args.resume, verbose=args.verbose)
     return 0
 
 
@@ -57,7 +62,7 @@ def _collapse(args):
     from .config import load_config
     from .stages import collapse
     cfg = load_config(args.config)
-    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet, verbose=args.verbose)
+    collapse(cfg, overwrite=args.overwrite, quiet=args.quiet, resume=args.resume, verbose=args.verbose)
     return 0
 
 
@@ -104,6 +109,32 @@ def _verify(args):
     return 0 if passed else 1
 
 
+def _int_list(text: str) -> list[int]:
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+    if not values or min(values) < 1:
+        raise argparse.ArgumentTypeError(f"expected positive integers, got {text!r}")
+    return values
+
+
+def _bench(args):
+    import os
+    from . import bench
+    if args.scene and not os.path.exists(args.scene):
+        raise GranucolError(f"{args.scene}: scene file not found")
+    sizes = args.n or ([1000, 5000, 20000] + ([100000] if args.large else []))
+    threads = args.threads or [1, 2]
+    try:
+        doc = bench.run_bench(sizes, threads, args.steps, args.repeats, args.scene,
+                              with_compile=not args.no_compile, quiet=args.quiet or args.json)
+    except ValueError as exc:
+        raise GranucolError(str(exc)) from None
+    print(json.dumps(doc, indent=2) if args.json else bench.format_bench(doc))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="granucol", description="DEM simulation of the collapse of a 2D granular column.",
@@ -117,7 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
                                    "under gravity until at rest. Writes <output stem>_prepared.h5.",
                        epilog=PREPARE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", help="TOML config file")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing prepared file")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--overwrite", action="store_true",
+                   help="replace an existing prepared file (and drop an unfinished run's checkpoint)")
+    g.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint (<output>.checkpoint); start when there is none")
     _add_verbosity(p)
     p.set_defaults(func=_prepare)
 
@@ -126,7 +161,11 @@ def build_parser() -> argparse.ArgumentParser:
                                    "is missing), remove the walls, run to arrest or run.max_time.",
                        epilog=COLLAPSE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", help="TOML config file")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing run file")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--overwrite", action="store_true",
+                   help="replace an existing run file (and drop an unfinished run's checkpoint)")
+    g.add_argument("--resume", action="store_true",
+                   help="continue from the last checkpoint (<output>.checkpoint); start when there is none")
     _add_verbosity(p)
     p.set_defaults(func=_collapse)
 
@@ -152,6 +191,26 @@ def build_parser() -> argparse.ArgumentParser:
                         "oblique, spin, rolling, gas, resting")
     p.set_defaults(func=_verify)
 
+    p = sub.add_parser("bench", help="throughput of the collapse kernels",
+                       description="Particle-steps per second of the collapse kernels on a "
+                                   "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
+                                   "removed), after a warm-up that excludes compilation; kernel "
+                                   "shares, rebuilds, memory and start-up time.",
+                       epilog="example: granucol bench --n 5000 --threads 1,2 --json",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--n", type=_int_list, metavar="N[,N...]",
+                   help="column sizes (default 1000,5000,20000)")
+    p.add_argument("--large", action="store_true", help="also N = 100000")
+    p.add_argument("--threads", type=_int_list, metavar="T[,T...]", help="thread counts (default 1,2)")
+    p.add_argument("--steps", type=int, default=2000, help="steps per timed run (default 2000)")
+    p.add_argument("--repeats", type=int, default=3, help="timed runs per point; the median is reported")
+    p.add_argument("--scene", metavar="DUMP",
+                   help="settled state from a LAMMPS text dump (id radius mass x y, SI), tiled to N")
+    p.add_argument("--no-compile", action="store_true", help="skip the start-up/compile timing")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_bench)
+
     _add_info_parser(sub)
     _add_plot_parser(sub)
     _add_movie_parser(sub)
@@ -174,6 +233,10 @@ def main(argv=None) -> int:
     except (GranucolError, SimulationError) as exc:
         print(f"granucol: error: {exc}", file=sys.stderr)
         return exc.exit_status
+    except OSError as exc:   # e.g. a full disk while numba writes its cache
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"granucol: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("granucol: interrupted", file=sys.stderr)
         return 130
