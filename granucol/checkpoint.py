@@ -7,7 +7,9 @@ floor/wall and disk-disk contact history with pair keys, tangential springs and 
 overlaps, cumulative losses, step, time) and the attributes ``stage`` (prepare/collapse),
 ``memo`` (JSON of the stage's decision bookkeeping: the previous rest-check height, the
 previous arrest check, reference energies, ...), ``rng`` (JSON of the numpy bit generator
-state), ``n_frames``, ``step``, ``time`` and, written last, ``complete``.
+state), ``n_frames``, ``step``, ``time`` and, written last, ``complete``. The stage's log so
+far (progress.Reporter lines) is stored as ``granucol/log`` of the copy, where a finished
+run file keeps it; a resumed stage continues it.
 
 Writing: the partial file is closed (its bytes are then a consistent HDF5 file), copied to
 '<checkpoint>.tmp', the checkpoint group is added, the file is fsync'ed and renamed over the
@@ -30,7 +32,7 @@ import h5py
 
 from .config import Config, config_from_text
 from .errors import GranucolError, SimulationError
-from .runfile import LIBVER, RunFile, RunWriter, write_state
+from .runfile import LIBVER, RunFile, RunWriter, write_log, write_state
 from .simulation import State
 
 # keys that may change between a checkpoint and its resumption without changing the result
@@ -73,15 +75,19 @@ class Checkpointer:
         if self._crash and self._crash == (self.count + 1, phase):
             os.kill(os.getpid(), signal.SIGKILL)
 
-    def write(self, writer: RunWriter, state: State, memo: dict, rng_state: dict):
-        """Write a checkpoint of ``state`` (a Simulation.snapshot) and the stage's memo.
-        Raises SimulationError when the file cannot be written (the previous one is kept)."""
+    def write(self, writer: RunWriter, state: State, memo: dict, rng_state: dict,
+              log_lines=None):
+        """Write a checkpoint of ``state`` (a Simulation.snapshot), the stage's memo and its
+        log lines. Raises SimulationError when the file cannot be written (the previous one
+        is kept)."""
         tmp = _tmp(self.path)
         writer.suspend()
         try:
             shutil.copyfile(writer.tmp, tmp)
             self._hook("copy")
             with h5py.File(tmp, "r+", libver=LIBVER) as f:
+                if log_lines is not None:
+                    write_log(f["granucol"], log_lines)
                 g = f["granucol"].create_group("checkpoint")
                 write_state(g, state)
                 g.attrs["stage"] = self.stage
@@ -143,6 +149,7 @@ class Resumed:
     rng_state: dict
     parameters: dict
     n_frames: int
+    log: list     # the stage's log lines up to the checkpoint
 
 
 def load(path: Path, stage: str, cfg: Config) -> Resumed:
@@ -172,4 +179,4 @@ def load(path: Path, stage: str, cfg: Config) -> Resumed:
         if int(attrs["n_frames"]) != writer_frames(ck.f) or state.step != int(attrs["step"]):
             raise GranucolError(f"{path}: damaged checkpoint (frame count or step does not match)")
         return Resumed(path=Path(path), state=state, memo=memo, rng_state=rng_state,
-                       parameters=ck.parameters, n_frames=int(attrs["n_frames"]))
+                       parameters=ck.parameters, n_frames=int(attrs["n_frames"]), log=ck.log())

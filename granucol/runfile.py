@@ -11,14 +11,19 @@ Layout (lengths in d, times t* = t sqrt(g/d), masses in m, energies in m g d):
                               rotational_energy, elastic_energy, dissipated_hysteresis,
                               dissipated_friction
   parameters/                 config (the TOML text) and every derived parameter as attributes
-  granucol/                   format, stage, results as attributes; state/ the last state
+  granucol/                   format, stage, results as attributes; state/ the last state;
+                              log: the stage's messages and progress lines (one string)
+The H5MD metadata strings (author, creator, box boundary) are fixed-length, as H5MD 1.1
+requires.
 A run is written to '<name>.partial' and renamed when complete, so a file with the final
 name is always a finished one. A checkpoint (checkpoint.py) is a copy of the partial file
 with a granucol/checkpoint/ group added.
 
 Format 2 files are written with HDF5 1.10 structures (checksummed metadata) and Fletcher-32
 checksums on every dataset, and the config text's SHA-256 as an attribute, so that a
-flipped bit or a truncation is reported instead of read. Format 1 files (granucol 0.1,
+flipped bit or a truncation is reported instead of read (the log, a string dataset that
+cannot carry a Fletcher-32 checksum, has its SHA-256 in the attribute granucol/log_sha256
+instead). Format 1 files (granucol 0.1,
 no checksums) are still read; older or newer formats are refused.
 """
 from __future__ import annotations
@@ -92,10 +97,10 @@ class RunWriter:
         f = self.f
         h = f.create_group("h5md")
         h.attrs["version"] = np.array([1, 1], dtype=np.int32)
-        h.create_group("author").attrs["name"] = _author()
+        _fixed_string_attr(h.create_group("author"), "name", _author())
         c = h.create_group("creator")
-        c.attrs["name"] = "granucol"
-        c.attrs["version"] = __version__
+        _fixed_string_attr(c, "name", "granucol")
+        _fixed_string_attr(c, "version", __version__)
         part = f.create_group("particles/all")
         box = part.create_group("box")
         box.attrs["dimension"] = np.int32(2)
@@ -163,6 +168,10 @@ class RunWriter:
     def flush(self):
         self.f.flush()
 
+    def write_log(self, lines):
+        """Store the stage's log (a list of text lines) as granucol/log (see write_log)."""
+        write_log(self.f["granucol"], lines)
+
     def suspend(self):
         """Close the partial file (a complete, consistent HDF5 file on disk, for copying)."""
         self.f.close()
@@ -182,12 +191,35 @@ class RunWriter:
         self.f.close()
         os.replace(self.tmp, self.path)
 
-    def abandon(self):
-        """Close without moving into place (the .partial file stays for inspection)."""
+    def abandon(self, log_lines=None):
+        """Close without moving into place (the .partial file stays for inspection, with the
+        log when given)."""
+        try:
+            if log_lines is not None:
+                self.write_log(log_lines)
+        except Exception:  # noqa: BLE001 - a full disk, ...: the log is not essential
+            pass
         try:
             self.f.close()
         except Exception:  # noqa: BLE001 - closing after a failure
             pass
+
+
+def write_log(group, lines):
+    """The log (a list of text lines) as the string dataset ``log`` of ``group``, with its
+    SHA-256 as the attribute ``log_sha256`` (a string dataset cannot carry a Fletcher-32
+    checksum; the attribute sits in checksummed metadata)."""
+    text = "\n".join(lines)
+    if "log" in group:
+        del group["log"]
+    group.create_dataset("log", data=text)
+    group.attrs["log_sha256"] = config_digest(text)
+
+
+def _fixed_string_attr(obj, name: str, text: str):
+    """A scalar fixed-length UTF-8 string attribute (h5py's default for str is variable-length)."""
+    data = text.encode("utf-8") or b" "
+    obj.attrs.create(name, data, dtype=h5py.string_dtype("utf-8", len(data)))
 
 
 def _author() -> str:
@@ -245,7 +277,7 @@ class RunFile:
     def _check(self):
         f = self.f
         try:
-            creator = f["h5md/creator"].attrs["name"]
+            creator = _plain(f["h5md/creator"].attrs["name"])
             fmt = int(f["granucol"].attrs["format"])
         except KeyError:
             raise GranucolError(f"{self.path}: not a granucol run file (no h5md/creator or granucol/ group)") from None
@@ -310,6 +342,9 @@ class RunFile:
             bad.append("no frames")
         if self.format >= 2 and f["granucol"].attrs.get("config_sha256") != config_digest(self.config_text):
             bad.append("the config text does not match its checksum")
+        if self.format >= 2 and "log" in f["granucol"] and \
+                _plain(f["granucol"].attrs.get("log_sha256")) != hashlib.sha256(self._log_bytes()).hexdigest():
+            bad.append("the log does not match its checksum")
         if not bad:
             st = self.state()
             if st.n != n:
@@ -356,6 +391,21 @@ class RunFile:
     @property
     def checkpoint_attrs(self) -> dict:
         return {k: _plain(v) for k, v in self.f["granucol/checkpoint"].attrs.items()}
+
+    def _log_bytes(self) -> bytes:
+        v = self.f["granucol/log"][()]
+        return v if isinstance(v, bytes) else str(v).encode()
+
+    def log(self) -> list:
+        """The stage's stored log lines ([] for files written before logs were kept; of a
+        checkpoint: the log up to the checkpoint)."""
+        if "log" not in self.f["granucol"]:
+            return []
+        try:
+            text = self._log_bytes().decode()
+        except Exception as exc:  # noqa: BLE001 - UnicodeDecodeError, OSError from h5py
+            raise GranucolError(f"{self.path}: damaged log ({_short(exc)})") from None
+        return text.split("\n") if text else []
 
     def energies(self) -> dict:
         """{'time': [F], name: [F] ...} of every energy series (m g d)."""

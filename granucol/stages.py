@@ -1,7 +1,9 @@
 """The two stages of a study: prepare (settle a column between walls) and collapse.
 
 Each stage builds a Simulation, steps it between events (frames, rest/arrest checks,
-progress lines) and writes one run file. Stop criteria:
+progress) and writes one run file. A progress.Reporter shows progress and keeps the stage's
+log, stored in the run file (granucol/log), in every checkpoint and in a failed run's
+.partial file; a resumed stage continues the log of its checkpoint. Stop criteria:
 
 * prepared (at rest): at a check every ``prepare.check_interval``, the mean kinetic energy
   (translational + rotational) per disk is below ``prepare.rest_kinetic_energy`` and the
@@ -38,6 +40,7 @@ from .checkpoint import Checkpointer, checkpoint_path
 from .config import Config, config_from_text
 from .errors import BlowUp, GranucolError, Interrupted, SimulationError
 from .model import column_geometry, model_parameters, si_scales
+from .progress import Reporter
 from .runfile import RunFile, RunWriter, partial_path
 from .simulation import Simulation, State
 
@@ -155,13 +158,12 @@ class Guard:
 
 class Stepper:
     """Runs a Simulation to a step limit, calling event handlers at fixed step intervals,
-    checking it with a Guard, writing checkpoints and printing progress lines every
-    ``progress_seconds`` of wall clock."""
+    checking it with a Guard, writing checkpoints and telling a progress.Reporter after
+    every batch of steps."""
 
-    def __init__(self, sim: Simulation, label: str, progress_seconds: float, quiet=False,
-                 guard: Guard = None, session: "_Session" = None):
-        self.sim, self.label = sim, label
-        self.progress_seconds, self.quiet = progress_seconds, quiet
+    def __init__(self, sim: Simulation, reporter: Reporter, guard: Guard = None,
+                 session: "_Session" = None):
+        self.sim, self.reporter = sim, reporter
         self.guard, self.session = guard, session
         self.events = []   # [interval_steps, handler]
         self.started = _time.perf_counter()
@@ -174,8 +176,6 @@ class Stepper:
         """Step until a handler returns True (-> True) or max_steps (-> False)."""
         sim = self.sim
         st = sim.state
-        last_print = _time.perf_counter()
-        start_step = st.step
         progress_steps = max(int(round(0.25 / sim.params.dt)), 1)
         ses = self.session
         ck_steps = ses.checkpoint_steps if ses else 0
@@ -190,14 +190,8 @@ class Stepper:
                     return True
             if ses:
                 ses.after_batch(ck_steps and st.step % ck_steps == 0)
-            now = _time.perf_counter()
-            if not self.quiet and now - last_print >= self.progress_seconds:
-                rate = (st.step - start_step) * st.n / (now - self.started)
-                e = sim.energies()
-                log(f"[{self.label}] t* = {st.time:8.2f} / {max_steps * sim.params.dt:.0f}  "
-                    f"{rate:.3g} disk-steps/s  E_kin = {e.kinetic:.3g} m g d  "
-                    f"elapsed {now - self.started:.0f} s")
-                last_print = now
+            self.reporter.progress(st.time, max_steps * sim.params.dt, st.step,
+                                   lambda: sim.energies().kinetic)
         return False
 
     @property
@@ -209,8 +203,10 @@ class _Session:
     """What prepare and collapse share: the run file being written, its checkpoints, signal
     handling, and failures turned into messages that say what is kept and how to go on."""
 
-    def __init__(self, cfg: Config, out: Path, stage: str, command: str, params):
+    def __init__(self, cfg: Config, out: Path, stage: str, command: str, params,
+                 reporter: Reporter):
         self.cfg, self.out, self.command = cfg, out, command
+        self.reporter = reporter
         self.ckpt = Checkpointer(checkpoint_path(out), stage)
         iv = cfg.run.checkpoint_interval
         self.checkpoint_steps = max(int(round(iv / params.dt)), 1) if iv > 0 else 0
@@ -233,6 +229,8 @@ class _Session:
         if self.wall > 0 and now - self.last_wall >= self.wall:
             due = True
         signum = self.signals.signum if self.signals else None
+        if signum:   # logged before the checkpoint, so that the resumed run's log tells
+            self.reporter.detail(f"{signal.Signals(signum).name} received: writing a checkpoint and stopping")
         if due or signum:
             self.save()
             self.last_wall = _time.monotonic()
@@ -260,11 +258,10 @@ class _Session:
         return exc
 
 
-def _finish_early(out: Path, quiet: bool, label: str) -> Path:
+def _finish_early(out: Path, rep: Reporter) -> Path:
     """--resume when the file is there already: nothing to do."""
     Checkpointer(checkpoint_path(out), "").discard()
-    if not quiet:
-        log(f"[{label}] {out} is complete already; nothing to resume")
+    rep.message(f"{out} is complete already; nothing to resume")
     return out
 
 
@@ -277,37 +274,43 @@ def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
     return d
 
 
+def _resume_log(rep: Reporter, resumed):
+    """Continue the log kept in the checkpoint: its lines come first."""
+    rep.lines[:0] = resumed.log
+    rep.message(f"resuming from {resumed.path} at t* = {resumed.state.time:.2f}")
+
+
 def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: bool = False,
-            _command: str = "prepare") -> Path:
+            verbose: bool = False, _command: str = "prepare") -> Path:
     """Settle a column between walls; write <output stem>_prepared.h5 and return its path.
     With resume, continue from the last checkpoint (or start when there is none)."""
     out = cfg.prepared_path
+    rep = Reporter("prepare", quiet, verbose, cfg.run.progress_interval)
     if resume and out.exists():
-        return _finish_early(out, quiet, "prepare")
+        return _finish_early(out, rep)
     _preflight(cfg, out, overwrite, resume, "the prepared column", _command)
     params = model_parameters(cfg)
     n, r0 = column_geometry(cfg)
-    ses = _Session(cfg, out, "prepare", _command, params)
+    ses = _Session(cfg, out, "prepare", _command, params, rep)
     resumed = checkpoint.load(ses.ckpt.path, "prepare", cfg) if resume and ses.ckpt.path.exists() else None
     rng = np.random.default_rng(cfg.run.seed)
     derived = _derived_parameters(cfg, params, n, r0)
     if resumed:
         state, memo = resumed.state, resumed.memo
         rng.bit_generator.state = resumed.rng_state
-        if not quiet:
-            log(f"[prepare] resuming from {resumed.path} at t* = {state.time:.2f}")
+        _resume_log(rep, resumed)
     else:
-        if resume and not quiet:
-            log(f"[prepare] no checkpoint at {ses.ckpt.path}: starting from the beginning")
+        if resume:
+            rep.message(f"no checkpoint at {ses.ckpt.path}: starting from the beginning")
         pos, radius = place_disks(n, r0, cfg.material.size_spread, cfg.prepare.placement_pitch, rng)
         state = State.at_rest(pos, radius, half_width=r0, side_walls=True)
         memo = {"height": math.inf, "wall_seconds": 0.0, "rebuilds": 0}
     sim = Simulation(state, params)
     if resumed:
         sim.rebuilds += int(memo["rebuilds"])
-    if not quiet and not resumed:
-        log(f"[prepare] {n} disks between walls at x = +/-{r0:.2f} d; dt = {params.dt:.3g} t* "
-            f"(t_c/{1 / cfg.run.dt_fraction:.0f}); settling (at most t* = {cfg.prepare.max_time:g})")
+    if not resumed:
+        rep.message(f"{n} disks between walls at x = +/-{r0:.2f} d; dt = {params.dt:.3g} t* "
+                    f"(t_c/{1 / cfg.run.dt_fraction:.0f}); settling (at most t* = {cfg.prepare.max_time:g})")
     writer = None
     try:
         with _Signals() as sigs:
@@ -320,12 +323,12 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
             guard = Guard(sim, cfg, memo.get("e_ref"))
             memo["e_ref"] = guard.e_ref
             wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
-            stepper = Stepper(sim, "prepare", cfg.run.progress_interval, quiet, guard, ses)
+            stepper = Stepper(sim, rep, guard, ses)
 
             def save():
                 memo["rebuilds"] = sim.rebuilds
                 ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds),
-                               rng.bit_generator.state)
+                               rng.bit_generator.state, rep.lines)
             ses.save = save
 
             def frame():
@@ -337,6 +340,8 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
                 h = analysis.column_height(state.pos, state.radius, r0)
                 ke = (e.kinetic + e.rotational) / n
                 settled = ke < cfg.prepare.rest_kinetic_energy and abs(h - memo["height"]) < cfg.prepare.rest_height_change
+                rep.detail(f"check t* = {state.time:.2f}: E_kin/N = {ke:.3g} m g d, height {h:.3f} d "
+                           f"(change {abs(h - memo['height']):.3g} d){' -> at rest' if settled else ''}")
                 memo["height"] = h
                 return settled
 
@@ -357,24 +362,34 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
                        "wall_seconds": wall}
             for k, v in results.items():
                 writer.f["parameters"].attrs[k] = v
+            rep.close()
+            rep.message(f"settled at t* = {state.time:.1f}: H0 = {h0:.2f} d, R0 = {r0:.2f} d, "
+                        f"a = {h0 / r0:.3f}; {wall:.1f} s; writing {out}")
+            writer.write_log(rep.lines)
             writer.finish(sim.snapshot(), results)
     except BaseException as exc:
-        if writer is not None:
-            writer.abandon()
-        raise ses.failed(exc) from None
+        raise _stopped(exc, ses, rep, writer) from None
     ses.ckpt.discard()
-    if not quiet:
-        log(f"[prepare] settled at t* = {state.time:.1f}: H0 = {h0:.2f} d, R0 = {r0:.2f} d, "
-            f"a = {h0 / r0:.3f}; {wall:.1f} s; wrote {out}")
     return out
 
 
-def _load_prepared(cfg: Config, quiet: bool, resume: bool = False, overwrite: bool = False) -> tuple[State, dict]:
+def _stopped(exc: BaseException, ses: _Session, rep: Reporter, writer) -> BaseException:
+    """After a failure: log it, leave the .partial file (with the log) for inspection, and
+    return the exception to raise."""
+    failure = ses.failed(exc)
+    rep.close()
+    rep.detail(f"stopped: {type(failure).__name__}: {failure}")
+    if writer is not None:
+        writer.abandon(rep.lines)
+    return failure
+
+
+def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: bool = False) -> tuple[State, dict]:
     path = cfg.prepared_path
     if not path.exists():
-        if not quiet:
-            log(f"[collapse] no prepared column at {path}: preparing it first")
-        prepare(cfg, overwrite=overwrite, quiet=quiet, resume=resume, _command="collapse")
+        rep.message(f"no prepared column at {path}: preparing it first")
+        prepare(cfg, overwrite=overwrite, quiet=rep.quiet, resume=resume, verbose=rep.verbose,
+                _command="collapse")
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
@@ -388,26 +403,27 @@ def _load_prepared(cfg: Config, quiet: bool, resume: bool = False, overwrite: bo
         return pf.state(), pf.parameters
 
 
-def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: bool = False) -> Path:
+def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: bool = False,
+             verbose: bool = False) -> Path:
     """Remove the walls of the prepared column and run until the deposit is at rest.
     With resume, continue from the last checkpoint (of the collapse, else of the preparation)."""
     out = cfg.output_path
+    rep = Reporter("collapse", quiet, verbose, cfg.run.progress_interval)
     if resume and out.exists():
-        return _finish_early(out, quiet, "collapse")
+        return _finish_early(out, rep)
     _preflight(cfg, out, overwrite, resume, "the run file", "collapse")
     params = model_parameters(cfg)
-    ses = _Session(cfg, out, "collapse", "collapse", params)
+    ses = _Session(cfg, out, "collapse", "collapse", params, rep)
     resumed = checkpoint.load(ses.ckpt.path, "collapse", cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:
         state, memo, prep = resumed.state, resumed.memo, resumed.parameters
         sim = Simulation(state, params)
         sim.rebuilds += int(memo["rebuilds"])
-        if not quiet:
-            log(f"[collapse] resuming from {resumed.path} at t* = {state.time:.2f}")
+        _resume_log(rep, resumed)
     else:
-        if resume and not quiet:
-            log(f"[collapse] no checkpoint at {ses.ckpt.path}: starting from the beginning")
-        state, prep = _load_prepared(cfg, quiet, resume, overwrite)
+        if resume:
+            rep.message(f"no checkpoint at {ses.ckpt.path}: starting from the beginning")
+        state, prep = _load_prepared(cfg, rep, resume, overwrite)
         state.step, state.time = 0, 0.0
         state.diss_hyst[:] = 0.0
         state.diss_fric[:] = 0.0
@@ -420,9 +436,9 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
     n, r0 = state.n, float(prep["half_width"])
     derived = _derived_parameters(cfg, params, n, r0)
     derived.update({k: prep[k] for k in ("initial_height", "aspect_ratio", "settle_time")})
-    if not quiet and not resumed:
-        log(f"[collapse] {n} disks, a = {prep['aspect_ratio']:.3f}, walls removed; "
-            f"running to arrest (at most t* = {cfg.run.max_time:g})")
+    if not resumed:
+        rep.message(f"{n} disks, a = {prep['aspect_ratio']:.3f}, walls removed; "
+                    f"running to arrest (at most t* = {cfg.run.max_time:g})")
     writer = None
     try:
         with _Signals() as sigs:
@@ -435,11 +451,12 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
             guard = Guard(sim, cfg, memo.get("e_ref"))
             memo["e_ref"] = guard.e_ref
             wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
-            stepper = Stepper(sim, "collapse", cfg.run.progress_interval, quiet, guard, ses)
+            stepper = Stepper(sim, rep, guard, ses)
 
             def save():
                 memo["rebuilds"] = sim.rebuilds
-                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds), {})
+                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds), {},
+                               rep.lines)
             ses.save = save
 
             def frame():
@@ -458,6 +475,10 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
                              and abs(dep.n_deposit - prev["n_deposit"]) <= max(1, n // 1000))
                 if quiet_now:
                     memo["arrest_time"] = prev_time
+                rep.detail(f"check t* = {state.time:.2f}: " + (
+                    f"deposit {dep.n_deposit} disks, E_kin/N = {dep.kinetic_per_disk:.3g} m g d, "
+                    f"H_f = {dep.height:.3f} d, R_f = {dep.spread:.3f} d" if dep.n_deposit
+                    else "no disk at rest yet") + (" -> arrested" if quiet_now else ""))
                 return quiet_now
 
             out_steps = max(int(round(cfg.run.output_interval / params.dt)), 1)
@@ -470,13 +491,12 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
             results = {"arrested": done, "arrest_time": memo["arrest_time"], "end_time": state.time,
                        "initial_potential_energy": memo["e_start_potential"],
                        "wall_seconds": wall, "rebuilds": sim.rebuilds, "steps": state.step}
+            rep.close()
+            status = f"arrested at t* = {memo['arrest_time']:.1f}" if done else f"not arrested by t* = {state.time:.1f} (run.max_time)"
+            rep.message(f"{status}; {wall:.1f} s; writing {out}")
+            writer.write_log(rep.lines)
             writer.finish(sim.snapshot(), results)
     except BaseException as exc:
-        if writer is not None:
-            writer.abandon()
-        raise ses.failed(exc) from None
+        raise _stopped(exc, ses, rep, writer) from None
     ses.ckpt.discard()
-    if not quiet:
-        status = f"arrested at t* = {memo['arrest_time']:.1f}" if done else f"not arrested by t* = {state.time:.1f} (run.max_time)"
-        log(f"[collapse] {status}; {wall:.1f} s; wrote {out}")
     return out

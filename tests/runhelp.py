@@ -30,17 +30,21 @@ def run_cli(args, cwd, env=None, timeout=300, **kw):
     return p.returncode, out, err
 
 
+WALL_CLOCK_DATASETS = ("granucol/log",)   # time-stamped messages and progress lines
+
+
 def contents(path) -> dict:
-    """Every dataset of an HDF5 file, and the granucol/ attributes that do not depend on
-    the wall clock or on when the neighbour lists were rebuilt."""
+    """Every dataset of an HDF5 file but the log, and the granucol/ attributes that do not
+    depend on the wall clock (the log and its checksum included) or on when the neighbour
+    lists were rebuilt."""
     data = {}
     with h5py.File(path, "r") as f:
         def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
+            if isinstance(obj, h5py.Dataset) and name not in WALL_CLOCK_DATASETS:
                 data[name] = obj[()]
         f.visititems(visit)
         for k, v in f["granucol"].attrs.items():
-            if k not in ("wall_seconds", "rebuilds"):
+            if k not in ("wall_seconds", "rebuilds", "log_sha256"):
                 data["@" + k] = v
         for k, v in f["parameters"].attrs.items():
             if k != "wall_seconds":

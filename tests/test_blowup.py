@@ -7,6 +7,7 @@ from conftest import jammed_box, params
 from granucol.cli import main
 from granucol.config import build_config
 from granucol.errors import BlowUp
+from granucol.progress import Reporter
 from granucol.runfile import RunFile
 from granucol.simulation import Simulation, State
 from granucol.stages import Guard, Stepper
@@ -29,13 +30,13 @@ def _scene(dt_fraction=1 / 50, jammed=True):
 
 def test_a_healthy_scene_passes_the_guard():
     sim = _scene()
-    stepper = Stepper(sim, "test", 1e9, quiet=True, guard=Guard(sim, CFG))
+    stepper = Stepper(sim, Reporter("test", quiet=True, interval=1e9), guard=Guard(sim, CFG))
     assert stepper.run(3000) is False
 
 
 def test_unstable_time_step_is_caught():
     sim = _scene(dt_fraction=1.5)   # far above the stable limit (the config would refuse it)
-    stepper = Stepper(sim, "test", 1e9, quiet=True, guard=Guard(sim, CFG))
+    stepper = Stepper(sim, Reporter("test", quiet=True, interval=1e9), guard=Guard(sim, CFG))
     with pytest.raises(BlowUp, match="blew up|overlap|kinetic energy"):
         stepper.run(20000)
 

@@ -1,6 +1,7 @@
 """Property: any config text gives either a run or a clear error (exit 2, every line naming
 the file, nothing written) — never a traceback, a hang or a half-written file."""
 import contextlib
+import copy
 import dataclasses
 import io
 import json
@@ -77,6 +78,7 @@ def _mutated(plan) -> str:
     muts, garble = plan
     data = json.loads(json.dumps(BASE))
     for kind, where, value in muts:
+        value = copy.deepcopy(value)   # st.just({"a": 1}) is one object shared by every example
         table = data.get(where[0] if kind in ("set", "drop") else where)
         if kind in ("set", "drop", "unknown") and not isinstance(table, dict):
             table = data[where[0] if kind != "unknown" else where] = {}

@@ -118,9 +118,17 @@ def test_sigint_and_sigterm_write_a_checkpoint_and_say_how_to_resume(reference, 
         assert p.returncode == 128 + sig, err
         assert f"interrupted by {signal.Signals(sig).name}" in err and "--resume" in err
         assert err.count("\n") == 1 and "Traceback" not in err
-        with RunFile(d / ckpt, checkpoint=True):
-            pass
+        with RunFile(d / ckpt, checkpoint=True) as f:   # the log so far is in the checkpoint
+            assert any(f"{signal.Signals(sig).name} received" in ln for ln in f.log())
     _finish_and_compare(d, reference)
+    for name, sig, first in (("tiny_prepared.h5", signal.SIGINT, "disks between walls"),
+                             ("tiny.h5", signal.SIGTERM, "walls removed")):
+        with RunFile(d / name) as f:   # the resumed run went on with the checkpoint's log
+            log = [ln.split("  ", 1)[1] for ln in f.log()]
+        k = next(i for i, ln in enumerate(log) if f"{signal.Signals(sig).name} received" in ln)
+        assert sum(first in ln for ln in log[:k]) == 1
+        assert "resuming from" in log[k + 1]
+        assert "arrested at" in log[-1] or "settled at" in log[-1]
 
 
 def _limit_file_size(limit):
