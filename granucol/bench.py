@@ -9,7 +9,10 @@ radius mass x y``, SI units; lengths scaled by the mean diameter), tiled the sam
 
 Timing excludes JIT compilation (a warm-up run first); each rate is the median of `repeats`
 runs of `steps` steps. Kernel shares come from timing each kernel alone on the final state,
-weighted by how often the step loop calls it (cells and history once per rebuild).
+weighted by how often the step loop calls it (cells and history once per rebuild). The
+floor contact and the velocity Verlet kicks and drift run inside the per-disk gather
+(forces.gather_kick), so "gather_walls_integration" is one kernel; "rebuild_check" is the
+serial test of the largest displacement that ends every step.
 """
 from __future__ import annotations
 
@@ -142,19 +145,17 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
 
     def walls_gather():
         forces.gather_kick(pos, vel, omega, s.radius, s.mass, sim.inv_mass, sim.inv_inertia,
-                           nbr_start, nbr_list, nbr_pair, pout,
-                           wxi, wdm, False, 0.0, p.kappa_loading, p.kappa_unloading,
-                           p.kappa_tangential, p.wall_friction, p.gravity, 0.0,
-                           frc, trq, dh, df, el, False, sim.ref_pos, sim.disp2)
+                           nbr_start, nbr_list, nbr_pair, pout, wxi, wdm, False, 0.0,
+                           p.kappa_loading, p.kappa_unloading, p.kappa_tangential,
+                           p.wall_friction, p.gravity, 0.0, 0.0, frc, trq, dh, df, el,
+                           forces.KICK_DRIFT, sim.ref_pos, sim.disp2)
 
-    def integration():
-        integrate.kick_drift(pos, vel, omega, frc, trq, sim.inv_mass, sim.inv_inertia, 0.0,
-                             sim.ref_pos, sim.disp2)
+    def rebuild_check():
         sim.disp2.max()
 
     timings = {}
     for name, fn in (("cells", cells), ("history", hist), ("contacts", contacts),
-                     ("gather_walls_kick", walls_gather), ("integration", integration)):
+                     ("gather_walls_integration", walls_gather), ("rebuild_check", rebuild_check)):
         fn()
         t0 = time.perf_counter()
         for _ in range(repeats):

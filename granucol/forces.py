@@ -20,6 +20,7 @@ from numba import njit, prange
 from .contact import cundall_strack, walton_braun
 
 FLOOR, LEFT, RIGHT = 0, 1, 2
+FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what gather_kick does after the forces
 
 
 @njit(cache=True, parallel=True)
@@ -150,13 +151,18 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
 
 
 @njit(cache=True, parallel=True)
-def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                  pair_out,
-                  wall_xi, wall_dmax, side_walls, half_width,
-                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
-                  force, torque, diss_hyst, diss_fric, elastic):
-    """Total force and torque on every disk (see _disk_force). diss_hyst and diss_fric
-    accumulate (cumulative per disk); elastic is overwritten."""
+def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
+                nbr_pair, pair_out,
+                wall_xi, wall_dmax, side_walls, half_width,
+                k_load, k_unload, k_tan, mu_wall, gravity, dt, dt_slip,
+                force, torque, diss_hyst, diss_fric, elastic, mode, ref_pos, disp2):
+    """Total force and torque on every disk (see _disk_force), then by mode:
+    FORCES_ONLY, KICK (the closing half kick of this step) or KICK_DRIFT (that, then the
+    opening half kick and drift of the next step, with disp2[i] = |x_i - ref_pos_i|^2).
+    diss_hyst and diss_fric accumulate (cumulative per disk); elastic is overwritten.
+    dt_slip: see pair_forces. The arithmetic is the same, operation for operation, as
+    separate gather, kick and kick-drift kernels."""
+    h = 0.5 * dt
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
             i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_out, wall_xi,
@@ -167,32 +173,12 @@ def gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
         diss_hyst[i] += eh
         diss_fric[i] += ef
         elastic[i] = es
-
-
-@njit(cache=True, parallel=True)
-def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
-                nbr_pair, pair_out,
-                wall_xi, wall_dmax, side_walls, half_width,
-                k_load, k_unload, k_tan, mu_wall, gravity, dt,
-                force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2):
-    """gather_forces fused with the closing half kick of this step and, if drift, the
-    opening half kick and drift of the next one (disp2[i] = |x_i - ref_pos_i|^2 then).
-    The arithmetic is the same, operation for operation, as the separate kernels."""
-    h = 0.5 * dt
-    for i in prange(pos.shape[0]):
-        fx, fy, tq, eh, ef, es = _disk_force(
-            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_out, wall_xi,
-            wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt)
-        force[i, 0] = fx
-        force[i, 1] = fy
-        torque[i] = tq
-        diss_hyst[i] += eh
-        diss_fric[i] += ef
-        elastic[i] = es
+        if mode == FORCES_ONLY:
+            continue
         vel[i, 0] += fx * inv_mass[i] * h
         vel[i, 1] += fy * inv_mass[i] * h
         omega[i] += tq * inv_inertia[i] * h
-        if drift:
+        if mode == KICK_DRIFT:
             vel[i, 0] += fx * inv_mass[i] * h
             vel[i, 1] += fy * inv_mass[i] * h
             omega[i] += tq * inv_inertia[i] * h

@@ -9,7 +9,7 @@ after the drift, and the caller rebuilds the list and calls ``complete_step``.
 import numpy as np
 from numba import njit, prange
 
-from .forces import gather_forces, gather_kick, pair_forces
+from .forces import KICK, KICK_DRIFT, gather_kick, pair_forces
 
 
 @njit(cache=True, parallel=True)
@@ -28,9 +28,11 @@ def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, ref_po
 
 
 @njit(cache=True)
-def compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt_slip,
-                   force, torque, diss_hyst, diss_fric, elastic):
-    """Pair forces then the per-disk gather. Tuples keep the signature short:
+def compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                   ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
+                   dt_slip, mode):
+    """Pair forces, then the per-disk gather and, by mode, the kicks and drift (see
+    forces.gather_kick). Tuples keep the signature short:
     nbr = (nbr_start, nbr_list, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, out[P, 8]);
     walls = (wall_xi, wall_dmax, side_walls, half_width);
     prm = (k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin)."""
@@ -40,27 +42,10 @@ def compute_forces(pos, vel, omega, radius, mass, nbr, pairs, walls, prm, dt_sli
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
                 dt_slip, pout)
-    gather_forces(pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
-                  pout, wall_xi, wall_dmax, side_walls, half_width,
-                  k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
-                  force, torque, diss_hyst, diss_fric, elastic)
-
-
-@njit(cache=True)
-def _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-                      ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
-                      drift):
-    """Pair forces, then the fused gather + closing kick (+ next opening kick and drift)."""
-    nbr_start, nbr_list, nbr_pair = nbr
-    pi, pj, pxi, pdm, pout = pairs
-    wall_xi, wall_dmax, side_walls, half_width = walls
-    k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
-    pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
-                dt, pout)
     gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
-                nbr_pair, pout, wall_xi, wall_dmax, side_walls,
-                half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt,
-                force, torque, diss_hyst, diss_fric, elastic, drift, ref_pos, disp2)
+                nbr_pair, pout, wall_xi, wall_dmax, side_walls, half_width, k_load, k_unload,
+                k_tan, mu_wall, gravity, dt, dt_slip, force, torque, diss_hyst, diss_fric,
+                elastic, mode, ref_pos, disp2)
 
 
 @njit(cache=True)
@@ -81,9 +66,9 @@ def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv
         return 0, True
     for s in range(n_steps):
         last = s == n_steps - 1
-        _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-                          ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric,
-                          elastic, not last)
+        compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                       ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
+                       dt, KICK if last else KICK_DRIFT)
         if not last and disp2.max() > quarter_skin2:
             return s + 1, True
     return n_steps, False
@@ -93,6 +78,5 @@ def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv
 def complete_step(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
                   ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
     """Forces and closing half kick of a step whose drift ``advance`` already did."""
-    _step_forces_kick(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-                      ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
-                      False)
+    compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos,
+                   disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic, prm[6], KICK)

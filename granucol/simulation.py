@@ -12,6 +12,7 @@ import numpy as np
 
 from . import history, integrate, neighbors
 from .errors import BlowUp
+from .forces import FORCES_ONLY
 from .model import ModelParameters
 
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
@@ -163,10 +164,11 @@ class Simulation:
         """Forces at the current positions; with advance_history=False the tangential
         springs are not stretched (for a first evaluation)."""
         s = self.state
-        integrate.compute_forces(s.pos, s.vel, s.omega, s.radius, s.mass, self._nbr,
-                                 self._pairs, self._walls(), self._prm,
-                                 self.params.dt if advance_history else 0.0,
-                                 s.force, s.torque, s.diss_hyst, s.diss_fric, s.elastic)
+        integrate.compute_forces(s.pos, s.vel, s.omega, s.force, s.torque, s.radius, s.mass,
+                                 self.inv_mass, self.inv_inertia, self.ref_pos, self.disp2,
+                                 self._nbr, self._pairs, self._walls(), self._prm, s.diss_hyst,
+                                 s.diss_fric, s.elastic,
+                                 self.params.dt if advance_history else 0.0, FORCES_ONLY)
         s.forces_valid = True
 
     def run(self, n_steps: int):
