@@ -119,28 +119,16 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
         ef += 0.5 * pair_out[p, 5]
         es += 0.5 * pair_out[p, 6]
     r = radius[i]
-    wfx, wfy, wtq, h, f, s = _wall_contact(i, FLOOR, 0.0, -1.0, r - pos[i, 1], vel, omega,
-                                           radius, wall_xi, wall_dmax, k_load, k_unload,
-                                           k_tan, mu_wall, dt_slip)
-    fx += wfx
-    fy += wfy
-    tq += wtq
-    eh += h
-    ef += f
-    es += s
-    if side_walls:
-        wfx, wfy, wtq, h, f, s = _wall_contact(i, LEFT, -1.0, 0.0, r - (pos[i, 0] + half_width),
-                                               vel, omega, radius, wall_xi, wall_dmax, k_load,
-                                               k_unload, k_tan, mu_wall, dt_slip)
-        fx += wfx
-        fy += wfy
-        tq += wtq
-        eh += h
-        ef += f
-        es += s
-        wfx, wfy, wtq, h, f, s = _wall_contact(i, RIGHT, 1.0, 0.0, r - (half_width - pos[i, 0]),
-                                               vel, omega, radius, wall_xi, wall_dmax, k_load,
-                                               k_unload, k_tan, mu_wall, dt_slip)
+    for w in range(3 if side_walls else 1):     # floor, then left and right walls
+        if w == FLOOR:
+            wnx, wny, delta = 0.0, -1.0, r - pos[i, 1]
+        elif w == LEFT:
+            wnx, wny, delta = -1.0, 0.0, r - (pos[i, 0] + half_width)
+        else:
+            wnx, wny, delta = 1.0, 0.0, r - (half_width - pos[i, 0])
+        wfx, wfy, wtq, h, f, s = _wall_contact(i, w, wnx, wny, delta, vel, omega, radius,
+                                               wall_xi, wall_dmax, k_load, k_unload, k_tan,
+                                               mu_wall, dt_slip)
         fx += wfx
         fy += wfy
         tq += wtq
