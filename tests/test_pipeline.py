@@ -27,8 +27,10 @@ def test_collapse_prepares_then_runs_to_arrest(tiny_run, capsys):
     assert rep["final_spread"] > 1.0
     e = rep["energy"]
     assert e["balance_error_max"] < 1e-3
-    # the paper's balance and the directly booked losses agree up to the small rest energies
-    assert abs(e["dissipated"] - e["dissipated_direct"]) < 0.02
+    # the paper's balance (no rotation, no spring energy) plus those equals the booked losses
+    gap = (e["dissipated"] - e["dissipated_direct"] - e["rotational"] - e["elastic"]
+           + e["initial_elastic"])
+    assert abs(gap) < 2 * e["balance_error_max"] + 1e-9
 
 
 def test_run_file_is_h5md_with_parameters(tiny_run):
