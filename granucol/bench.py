@@ -112,7 +112,8 @@ def scene(n: int, source=None) -> tuple[np.ndarray, np.ndarray]:
 
 def _state_bytes(sim: Simulation) -> int:
     s = sim.state
-    arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim._nbr) + list(sim._pairs)
+    arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim.slots.values())
+    arrays += list(sim._nbr) + list(sim._pairs) + [sim._nbr_list]
     arrays += [sim.inv_mass, sim.inv_inertia, sim.ids, sim.disp2, sim.ref_pos]
     return int(sum(a.nbytes for a in arrays))
 
@@ -120,17 +121,19 @@ def _state_bytes(sim: Simulation) -> int:
 def kernel_shares(sim: Simulation, repeats=20) -> dict:
     """Seconds per step of each kernel, timed alone on the current state, and their shares."""
     from . import forces, history, integrate, neighbors
-    s, p = sim.state, sim.params
+    s, p, d = sim.state, sim.params, sim.slots
     pi, pj, pxi, pdm, pout = sim._pairs
-    nbr_start, nbr_list, nbr_pair = sim._nbr
+    nbr_start, nbr_split, nbr_pair = sim._nbr
     keys, xi, dmax = sim.contact_rows()
-    scratch = [a.copy() for a in (s.pos, s.vel, s.omega, s.wall_xi, s.wall_dmax, s.diss_hyst,
-                                  s.diss_fric, s.elastic, s.force, s.torque)]
+    scratch = [d[name].copy() for name in ("pos", "vel", "omega", "wall_xi", "wall_dmax",
+                                           "diss_hyst", "diss_fric", "elastic", "force",
+                                           "torque")]
     pos, vel, omega, wxi, wdm, dh, df, el, frc, trq = scratch
     pxi2, pdm2 = pxi.copy(), pdm.copy()
 
     def cells():
-        neighbors.neighbor_list(s.pos, s.radius, p.neighbor_skin)
+        neighbors.spatial_order(d["pos"], d["radius"], p.neighbor_skin)
+        neighbors.neighbor_lists(d["pos"], d["radius"], p.neighbor_skin, sim.ids)
 
     def hist():
         tk, tx, td, shift = history.build_table(keys, xi, dmax)
@@ -139,13 +142,13 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         history.active_rows(pi, pj, sim.ids, s.n, pxi, pdm)
 
     def contacts():
-        forces.pair_forces(pos, vel, omega, s.radius, pi, pj, pxi2, pdm2, p.kappa_loading,
+        forces.pair_forces(pos, vel, omega, d["radius"], pi, pj, pxi2, pdm2, p.kappa_loading,
                            p.kappa_unloading, p.kappa_tangential, p.friction, p.dt,
                            pout)
 
     def walls_gather():
-        forces.gather_kick(pos, vel, omega, s.radius, s.mass, sim.inv_mass, sim.inv_inertia,
-                           nbr_start, nbr_list, nbr_pair, pout, wxi, wdm, False, 0.0,
+        forces.gather_kick(pos, vel, omega, d["radius"], d["mass"], sim.inv_mass, sim.inv_inertia,
+                           nbr_start, nbr_split, nbr_pair, pout, wxi, wdm, False, 0.0,
                            p.kappa_loading, p.kappa_unloading, p.kappa_tangential,
                            p.wall_friction, p.gravity, 0.0, 0.0, frc, trq, dh, df, el,
                            forces.KICK_DRIFT, sim.ref_pos, sim.disp2)

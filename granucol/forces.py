@@ -1,7 +1,7 @@
 """Contact-force kernels: disk-disk pairs, then a per-disk gather with floor and walls.
 
-Conventions (2D, z out of the plane). For a pair (i, j), i < j: n = (x_j - x_i)/|x_j - x_i|,
-t = (-n_y, n_x), overlap delta = r_i + r_j - |x_j - x_i|. The contact point is the middle of the
+Conventions (2D, z out of the plane). For a pair (i, j), i the disk of smaller persistent id:
+n = (x_j - x_i)/|x_j - x_i|, t = (-n_y, n_x), overlap delta = r_i + r_j - |x_j - x_i|. The contact point is the middle of the
 overlap, at lever arms l_i = r_i - delta/2 and l_j = r_j - delta/2 from the centres (the same
 point seen from both disks, so angular momentum is conserved exactly). Relative tangential
 velocity of j's surface against i's: v_t = (v_j - v_i).t - (omega_i l_i + omega_j l_j).
@@ -91,7 +91,7 @@ def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
 
 
 @njit(cache=True, inline="always")
-def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
+def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair,
                 pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
                 k_load, k_unload, k_tan, mu_wall, gravity, dt_slip):
@@ -105,9 +105,10 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
     eh = 0.0
     ef = 0.0
     es = 0.0
-    for k in range(nbr_start[i], nbr_start[i + 1]):
+    split = nbr_split[i]
+    for k in range(nbr_start[i], nbr_start[i + 1]):   # partners in id order
         p = nbr_pair[k]
-        if nbr_list[k] > i:
+        if k >= split:           # i owns the pair (smaller id)
             fx += pair_out[p, 0]
             fy += pair_out[p, 1]
             tq += pair_out[p, 2]
@@ -139,7 +140,7 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair,
 
 
 @njit(cache=True, parallel=True)
-def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
+def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
                 k_load, k_unload, k_tan, mu_wall, gravity, dt, dt_slip,
@@ -153,7 +154,7 @@ def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
     h = 0.5 * dt
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
-            i, pos, vel, omega, radius, mass, nbr_start, nbr_list, nbr_pair, pair_out, wall_xi,
+            i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair, pair_out, wall_xi,
             wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip)
         force[i, 0] = fx
         force[i, 1] = fy

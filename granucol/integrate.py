@@ -4,7 +4,8 @@ One step: half kick and drift (v += F/m dt/2, x += v dt); forces at the new posi
 half-step velocities (so the tangential spring grows by the exact relative displacement
 v_t(n+1/2) dt); closing half kick. ``advance`` runs steps until it has done n_steps or a disk
 has moved more than half the skin since the last rebuild; in the second case it returns
-after the drift, and the caller rebuilds the list and calls ``complete_step``.
+after the drift, and the caller rebuilds the list and completes the step with
+``compute_forces(..., dt, KICK)``.
 """
 import numpy as np
 from numba import njit, prange
@@ -33,16 +34,16 @@ def compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_i
                    dt_slip, mode):
     """Pair forces, then the per-disk gather and, by mode, the kicks and drift (see
     forces.gather_kick). Tuples keep the signature short:
-    nbr = (nbr_start, nbr_list, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, out[P, 8]);
+    nbr = (nbr_start, nbr_split, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, out[P, 8]);
     walls = (wall_xi, wall_dmax, side_walls, half_width);
     prm = (k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin)."""
-    nbr_start, nbr_list, nbr_pair = nbr
+    nbr_start, nbr_split, nbr_pair = nbr
     pi, pj, pxi, pdm, pout = pairs
     wall_xi, wall_dmax, side_walls, half_width = walls
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin = prm
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
                 dt_slip, pout)
-    gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_list,
+    gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pout, wall_xi, wall_dmax, side_walls, half_width, k_load, k_unload,
                 k_tan, mu_wall, gravity, dt, dt_slip, force, torque, diss_hyst, diss_fric,
                 elastic, mode, ref_pos, disp2)
@@ -52,7 +53,7 @@ def compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_i
 def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
             ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
     """Run up to n_steps velocity Verlet steps. Returns (completed steps, rebuild_needed);
-    when rebuild_needed, one more step has been drifted and awaits ``complete_step``.
+    when rebuild_needed, one more step has been drifted and awaits its forces and closing kick.
 
     Two parallel regions per step: the pair forces, and the per-disk gather fused with the
     closing kick of this step and the opening kick and drift of the next (the last step of
@@ -72,11 +73,3 @@ def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv
         if not last and disp2.max() > quarter_skin2:
             return s + 1, True
     return n_steps, False
-
-
-@njit(cache=True)
-def complete_step(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-                  ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
-    """Forces and closing half kick of a step whose drift ``advance`` already did."""
-    compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos,
-                   disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic, prm[6], KICK)

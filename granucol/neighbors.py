@@ -2,10 +2,11 @@
 
 Binning is a counting sort of disks into square cells of side >= 2 r_max + skin over the
 disks' bounding box. The neighbour list is a full CSR list (every disk lists every partner
-within r_i + r_j + skin), each disk's partners sorted by index, plus the half list of pairs
-(i < j) that owns the per-pair state. ``nbr_pair[k]`` maps entry k of the full list to its
-pair. Because partners are sorted and disks out of contact contribute exact zeros, the force
-sums do not depend on when the list was rebuilt or on the number of threads.
+within r_i + r_j + skin), each disk's partners sorted by persistent id, plus the half list of
+pairs, each owned by its disk of smaller id, that holds the per-pair state. ``nbr_pair[k]``
+maps entry k of the full list to its pair. Because partners are sorted by id, pairs are owned
+by id and disks out of contact contribute exact zeros, the force sums depend neither on when
+the list was rebuilt, nor on the order of the disks in memory, nor on the number of threads.
 """
 import numpy as np
 from numba import njit, prange
@@ -82,11 +83,14 @@ def _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, out, st
 
 
 @njit(cache=True, parallel=True)
-def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny):
-    """Full and half neighbour lists from a binning.
+def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, ids):
+    """Full and half neighbour lists from a binning, ordered by the persistent ids.
 
-    Returns (nbr_start[N+1], nbr_list[M], nbr_pair[M], pair_i[P], pair_j[P]) with pairs
-    ordered by (i, j), i < j.
+    ids[N]: persistent id of each slot. Every disk's partners are sorted by id; a pair
+    belongs to its disk of smaller id (pair_i), so the lists, and every force sum over them,
+    are the same whatever the order of the slots. Returns (nbr_start[N+1], nbr_list[M],
+    nbr_pair[M], nbr_split[N], pair_i[P], pair_j[P]): nbr_split[i] is the first entry of i's
+    list whose partner has a larger id than i (i owns those pairs).
     """
     n = pos.shape[0]
     empty = np.empty(0, np.int64)
@@ -95,24 +99,24 @@ def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, 
         counts[i + 1] = _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, empty, 0)
     nbr_start = np.cumsum(counts)
     nbr_list = np.empty(nbr_start[n], np.int64)
-    first_above = np.empty(n, np.int64)   # index in i's list of its first partner > i
+    nbr_split = np.empty(n, np.int64)
     n_above = np.zeros(n + 1, np.int64)
     for i in prange(n):
         s = nbr_start[i]
         e = nbr_start[i + 1]
         _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, nbr_list, s)
-        # insertion sort of i's partners (short lists)
+        # insertion sort of i's partners by id (short lists)
         for a in range(s + 1, e):
             v = nbr_list[a]
             b = a - 1
-            while b >= s and nbr_list[b] > v:
+            while b >= s and ids[nbr_list[b]] > ids[v]:
                 nbr_list[b + 1] = nbr_list[b]
                 b -= 1
             nbr_list[b + 1] = v
         f = s
-        while f < e and nbr_list[f] < i:
+        while f < e and ids[nbr_list[f]] < ids[i]:
             f += 1
-        first_above[i] = f
+        nbr_split[i] = f
         n_above[i + 1] = e - f
     pair_start = np.cumsum(n_above)
     n_pairs = pair_start[n]
@@ -122,30 +126,45 @@ def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, 
     for i in prange(n):
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_list[k]
-            if j > i:
-                p = pair_start[i] + (k - first_above[i])
+            if k >= nbr_split[i]:
+                p = pair_start[i] + (k - nbr_split[i])
                 pair_i[p] = i
                 pair_j[p] = j
                 nbr_pair[k] = p
             else:
-                # position of i in j's sorted list: binary search
-                lo = first_above[j]
+                # position of i among j's partners of larger id: binary search by id
+                lo = nbr_split[j]
                 hi = nbr_start[j + 1] - 1
                 while lo < hi:
                     mid = (lo + hi) // 2
-                    if nbr_list[mid] < i:
+                    if ids[nbr_list[mid]] < ids[i]:
                         lo = mid + 1
                     else:
                         hi = mid
-                nbr_pair[k] = pair_start[j] + (lo - first_above[j])
-    return nbr_start, nbr_list, nbr_pair, pair_i, pair_j
+                nbr_pair[k] = pair_start[j] + (lo - nbr_split[j])
+    return nbr_start, nbr_list, nbr_pair, nbr_split, pair_i, pair_j
+
+
+def neighbor_lists(pos, radius, skin, ids):
+    """Bin and build in one call, slots ordered by ids (see build_neighbor_list)."""
+    cell = 2.0 * float(radius.max()) + skin
+    cs, cd, co, _, _, nx, ny, _ = bin_disks(pos, cell, 4 * pos.shape[0] + 64)
+    return build_neighbor_list(pos, radius, skin, cs, cd, co, nx, ny, ids)
 
 
 def neighbor_list(pos, radius, skin):
-    """Bin and build in one call; returns (nbr_start, nbr_list, nbr_pair, pair_i, pair_j)."""
+    """Neighbour lists of disks whose ids are their indices: (nbr_start, nbr_list, nbr_pair,
+    pair_i, pair_j), pairs (i, j) with i < j."""
+    start, lst, pair, _, pi, pj = neighbor_lists(pos, radius, skin, np.arange(pos.shape[0]))
+    return start, lst, pair, pi, pj
+
+
+def spatial_order(pos, radius, skin) -> np.ndarray:
+    """A permutation of the disks that sorts them by linked cell (row by row), stable, so that
+    disks near in space are near in memory."""
     cell = 2.0 * float(radius.max()) + skin
-    cs, cd, co, _, _, nx, ny, _ = bin_disks(pos, cell, 4 * pos.shape[0] + 64)
-    return build_neighbor_list(pos, radius, skin, cs, cd, co, nx, ny)
+    _, _, cell_of, _, _, _, _, _ = bin_disks(pos, cell, 4 * pos.shape[0] + 64)
+    return np.argsort(cell_of, kind="stable")
 
 
 @njit(cache=True)

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import history, integrate, neighbors
 from .errors import BlowUp
-from .forces import FORCES_ONLY
+from .forces import FORCES_ONLY, KICK
 from .model import ModelParameters
 
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
@@ -97,47 +97,84 @@ class Energies:
                 + self.dissipated_hysteresis + self.dissipated_friction)
 
 
+SLOT_ARRAYS = ("pos", "vel", "omega", "force", "torque", "radius", "mass", "wall_xi",
+               "wall_dmax", "diss_hyst", "diss_fric", "elastic")
+
+
 class Simulation:
-    """Advances a State with the kernels. ``run(n)`` does n steps of size params.dt."""
+    """Advances a State with the kernels. ``run(n)`` does n steps of size params.dt.
+
+    The kernels work on copies of the per-disk arrays kept in *slot* order: at every
+    neighbour rebuild the disks are re-sorted by linked cell, so that neighbours are near in
+    memory; ``ids[k]`` is the persistent id (index in the State) of slot k. Neighbour lists
+    sum partners in id order and give each pair to its disk of smaller id, so the slot order
+    never changes a result. Every public method reads the State into the slots first and
+    writes the slots back when it changed them, so the State is always current and in id
+    order between calls."""
 
     def __init__(self, state: State, params: ModelParameters):
         self.state = state
         self.params = params
-        s = state
-        self.inv_mass = 1.0 / s.mass
-        self.inv_inertia = 1.0 / s.inertia
-        self.ids = np.arange(s.n, dtype=np.int64)
-        self.disp2 = np.zeros(s.n)
+        self.ids = np.arange(state.n, dtype=np.int64)
+        self.disp2 = np.zeros(state.n)
         self.rebuilds = 0
         self._prm = (params.kappa_loading, params.kappa_unloading, params.kappa_tangential,
                      params.friction, params.wall_friction, params.gravity, params.dt,
                      params.neighbor_skin)
         self._pairs = None
-        self._rebuild(s.contact_keys, s.contact_xi, s.contact_dmax)
-        if not s.forces_valid:
+        self._pull()
+        self._rebuild(state.contact_keys, state.contact_xi, state.contact_dmax)
+        self._push()
+        if not state.forces_valid:
             self.compute_forces(advance_history=False)
+
+    # -- slots -------------------------------------------------------------------------
+    def _pull(self):
+        """Copy the State's per-disk arrays into slot order."""
+        s, order = self.state, self.ids
+        self.slots = {name: np.ascontiguousarray(getattr(s, name)[order]) for name in SLOT_ARRAYS}
+        mass, radius = self.slots["mass"], self.slots["radius"]
+        self.inv_mass = 1.0 / mass
+        self.inv_inertia = 1.0 / (0.5 * mass * radius ** 2)
+
+    def _push(self):
+        """Write the slots back into the State (id order)."""
+        s, order = self.state, self.ids
+        for name in SLOT_ARRAYS:
+            getattr(s, name)[order] = self.slots[name]
+
+    def _reorder(self):
+        """Sort the slots by linked cell (locality); results do not depend on it."""
+        d = self.slots
+        perm = neighbors.spatial_order(d["pos"], d["radius"], self.params.neighbor_skin)
+        for name in SLOT_ARRAYS:
+            d[name] = np.ascontiguousarray(d[name][perm])
+        self.inv_mass = np.ascontiguousarray(self.inv_mass[perm])
+        self.inv_inertia = np.ascontiguousarray(self.inv_inertia[perm])
+        self.ids = np.ascontiguousarray(self.ids[perm])
 
     # -- neighbour list and history -------------------------------------------------------
     def _rebuild(self, keys, xi, dmax):
-        s = self.state
-        nbr_start, nbr_list, nbr_pair, pair_i, pair_j = neighbors.neighbor_list(
-            s.pos, s.radius, self.params.neighbor_skin)
+        """New slot order and neighbour lists; history rows (keys by id) carried over."""
+        n = self.state.n
+        self._reorder()
+        d = self.slots
+        nbr_start, nbr_list, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
+            d["pos"], d["radius"], self.params.neighbor_skin, self.ids)
         tk, tx, td, shift = history.build_table(keys, xi, dmax)
         n_pairs = pair_i.size
         pxi = np.empty(n_pairs)
         pdm = np.empty(n_pairs)
-        history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, s.n, pxi, pdm)
+        history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, n, pxi, pdm)
         work = (np.zeros((n_pairs, 8)),)   # per-pair force record, see forces.pair_forces
-        self._nbr = (nbr_start, nbr_list, nbr_pair)
+        self._nbr = (nbr_start, nbr_split, nbr_pair)
+        self._nbr_list = nbr_list
         self._pairs = (pair_i, pair_j, pxi, pdm) + work
-        self.ref_pos = s.pos.copy()
+        self.ref_pos = d["pos"].copy()
         self.rebuilds += 1
 
-    def rebuild(self):
-        """Rebuild the neighbour list now, carrying the contact history over.
-        Raises BlowUp when positions are not finite or farther than MAX_DISTANCE from the
-        origin (the cell grid cannot hold them; no physical run gets there)."""
-        pos = self.state.pos
+    def _rebuild_now(self):
+        pos = self.slots["pos"]
         if not np.isfinite(pos).all():
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (non-finite positions)")
         if np.abs(pos).max() > MAX_DISTANCE:
@@ -146,49 +183,66 @@ class Simulation:
         keys, xi, dmax = self.contact_rows()
         self._rebuild(keys, xi, dmax)
 
+    def rebuild(self):
+        """Rebuild the neighbour list now, carrying the contact history over.
+        Raises BlowUp when positions are not finite or farther than MAX_DISTANCE from the
+        origin (the cell grid cannot hold them; no physical run gets there)."""
+        self._pull()
+        self._rebuild_now()
+        self._push()
+
     def contact_rows(self):
-        """Live disk-disk contacts as (keys, xi, dmax) rows."""
+        """Live disk-disk contacts as (keys, xi, dmax) rows, sorted by key (keys from ids, so
+        the rows do not depend on the slot order)."""
         pi, pj, pxi, pdm = self._pairs[:4]
-        return history.active_rows(pi, pj, self.ids, self.state.n, pxi, pdm)
+        keys, xi, dmax = history.active_rows(pi, pj, self.ids, self.state.n, pxi, pdm)
+        order = np.argsort(keys, kind="stable")
+        return keys[order], xi[order], dmax[order]
 
     @property
     def n_pairs(self) -> int:
         return self._pairs[0].size
 
     def _walls(self):
-        s = self.state
-        return (s.wall_xi, s.wall_dmax, bool(s.side_walls), float(s.half_width))
+        s, d = self.state, self.slots
+        return (d["wall_xi"], d["wall_dmax"], bool(s.side_walls), float(s.half_width))
 
     # -- stepping ----------------------------------------------------------------------
     def compute_forces(self, advance_history=True):
         """Forces at the current positions; with advance_history=False the tangential
         springs are not stretched (for a first evaluation)."""
-        s = self.state
-        integrate.compute_forces(s.pos, s.vel, s.omega, s.force, s.torque, s.radius, s.mass,
-                                 self.inv_mass, self.inv_inertia, self.ref_pos, self.disp2,
-                                 self._nbr, self._pairs, self._walls(), self._prm, s.diss_hyst,
-                                 s.diss_fric, s.elastic,
-                                 self.params.dt if advance_history else 0.0, FORCES_ONLY)
-        s.forces_valid = True
+        self._pull()
+        self._forces(self.params.dt if advance_history else 0.0, FORCES_ONLY)
+        self._push()
+        self.state.forces_valid = True
+
+    def _forces(self, dt_slip, mode):
+        d = self.slots
+        integrate.compute_forces(d["pos"], d["vel"], d["omega"], d["force"], d["torque"],
+                                 d["radius"], d["mass"], self.inv_mass, self.inv_inertia,
+                                 self.ref_pos, self.disp2, self._nbr, self._pairs, self._walls(),
+                                 self._prm, d["diss_hyst"], d["diss_fric"], d["elastic"],
+                                 dt_slip, mode)
 
     def run(self, n_steps: int):
         """Advance n_steps steps."""
         s = self.state
+        self._pull()
+        d = self.slots
         done = 0
         while done < n_steps:
             k, needs_rebuild = integrate.advance(
-                n_steps - done, s.pos, s.vel, s.omega, s.force, s.torque, s.radius, s.mass,
-                self.inv_mass, self.inv_inertia, self.ref_pos, self.disp2, self._nbr,
-                self._pairs, self._walls(), self._prm, s.diss_hyst, s.diss_fric, s.elastic)
+                n_steps - done, d["pos"], d["vel"], d["omega"], d["force"], d["torque"],
+                d["radius"], d["mass"], self.inv_mass, self.inv_inertia, self.ref_pos,
+                self.disp2, self._nbr, self._pairs, self._walls(), self._prm, d["diss_hyst"],
+                d["diss_fric"], d["elastic"])
             done += k
             if needs_rebuild:
-                self.rebuild()
-                integrate.complete_step(s.pos, s.vel, s.omega, s.force, s.torque, s.radius,
-                                        s.mass, self.inv_mass, self.inv_inertia, self.ref_pos,
-                                        self.disp2, self._nbr,
-                                        self._pairs, self._walls(), self._prm, s.diss_hyst,
-                                        s.diss_fric, s.elastic)
+                self._rebuild_now()
+                d = self.slots
+                self._forces(self.params.dt, KICK)      # completes the drifted step
                 done += 1
+        self._push()
         s.step += n_steps
         s.time = s.step * self.params.dt
 
@@ -218,11 +272,12 @@ class Simulation:
         the smaller radius, with the disks involved (j = -1: floor or wall)."""
         s = self.state
         pi, pj, _, pdm = self._pairs[:4]
+        radius = self.slots["radius"]
         best, bi, bj = 0.0, -1, -1
         if pi.size:
-            frac = pdm / np.minimum(s.radius[pi], s.radius[pj])
+            frac = pdm / np.minimum(radius[pi], radius[pj])
             k = int(np.argmax(frac))
-            best, bi, bj = float(frac[k]), int(pi[k]), int(pj[k])
+            best, bi, bj = float(frac[k]), int(self.ids[pi[k]]), int(self.ids[pj[k]])
         wall = s.wall_dmax.max(axis=1) / s.radius
         k = int(np.argmax(wall))
         if wall[k] > best:

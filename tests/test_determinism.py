@@ -40,8 +40,9 @@ def test_bit_identical_with_one_and_two_threads():
 
 
 def test_bit_identical_whatever_the_rebuild_schedule():
-    # partners are summed in index order and absent contacts add exact zeros, so the
-    # neighbour-list skin (hence when lists are rebuilt) does not change a single bit
+    # partners are summed in id order, pairs belong to the smaller id and absent contacts add
+    # exact zeros, so the skin (hence when lists are rebuilt and the disks re-sorted in
+    # memory) does not change a single bit
     a, b = _run(2, 0.1), _run(2, 0.6)
     assert a["rebuilds"] != b["rebuilds"]
     assert a["hash"] == b["hash"]

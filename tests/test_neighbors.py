@@ -2,7 +2,7 @@
 import numpy as np
 
 from granucol import history
-from granucol.neighbors import bin_disks, build_neighbor_list, neighbor_list
+from granucol.neighbors import bin_disks, neighbor_list, neighbor_lists, spatial_order
 
 
 def _brute(pos, radius, skin):
@@ -27,6 +27,26 @@ def test_neighbor_list_equals_all_pairs_and_is_consistent():
         assert np.all(np.diff(partners) > 0)
         for j, p in zip(partners, pair[start[i]:start[i + 1]]):
             assert {pi[p], pj[p]} == {i, j}
+
+
+def test_lists_follow_ids_not_memory_order():
+    """Shuffled slots with their ids give the same pairs, owned by the smaller id, and every
+    partner list in id order: the force sums cannot depend on where disks sit in memory."""
+    rng = np.random.default_rng(2)
+    pos = rng.random((300, 2)) * [20.0, 10.0]
+    radius = 0.5 * (1 + 0.1 * (2 * rng.random(300) - 1))
+    perm = rng.permutation(300)
+    start, lst, pair, split, pi, pj = neighbor_lists(pos[perm], radius[perm], 0.3, perm)
+    ids = perm
+    assert set(zip(ids[pi].tolist(), ids[pj].tolist())) == _brute(pos, radius, 0.3)
+    assert np.all(ids[pi] < ids[pj])
+    for i in range(300):
+        partner_ids = ids[lst[start[i]:start[i + 1]]]
+        assert np.all(np.diff(partner_ids) > 0)
+        assert np.all(partner_ids[:split[i] - start[i]] < ids[i])
+        assert np.all(partner_ids[split[i] - start[i]:] > ids[i])
+    order = spatial_order(pos, radius, 0.3)
+    assert sorted(order.tolist()) == list(range(300))
 
 
 def test_binning_caps_the_number_of_cells():
