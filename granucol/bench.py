@@ -113,7 +113,7 @@ def scene(n: int, source=None) -> tuple[np.ndarray, np.ndarray]:
 def _state_bytes(sim: Simulation) -> int:
     s = sim.state
     arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim.slots.values())
-    arrays += list(sim._nbr) + list(sim._pairs) + [sim._nbr_list]
+    arrays += list(sim._nbr) + list(sim._pairs)
     arrays += [sim.inv_mass, sim.inv_inertia, sim.ids, sim.disp2, sim.ref_pos]
     return int(sum(a.nbytes for a in arrays))
 

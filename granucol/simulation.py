@@ -159,7 +159,7 @@ class Simulation:
         n = self.state.n
         self._reorder()
         d = self.slots
-        nbr_start, nbr_list, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
+        nbr_start, _, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
             d["pos"], d["radius"], self.params.neighbor_skin, self.ids)
         tk, tx, td, shift = history.build_table(keys, xi, dmax)
         n_pairs = pair_i.size
@@ -168,7 +168,6 @@ class Simulation:
         history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, n, pxi, pdm)
         work = (np.zeros((n_pairs, 8)),)   # per-pair force record, see forces.pair_forces
         self._nbr = (nbr_start, nbr_split, nbr_pair)
-        self._nbr_list = nbr_list
         self._pairs = (pair_i, pair_j, pxi, pdm) + work
         self.ref_pos = d["pos"].copy()
         self.rebuilds += 1
