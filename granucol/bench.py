@@ -59,8 +59,9 @@ def read_lammps_dump(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def tile(pos, radius, k: int):
-    """k copies of a column standing on y = 0, side by side (touching, no overlaps),
-    centred on x = 0: a wider settled column with a/k."""
+    """k copies of a column standing on y = 0, side by side (touching, no overlaps), placed
+    symmetrically about the original (so centred on x = 0 when it is): a wider settled column
+    with a/k."""
     if k == 1:
         return pos.copy(), radius.copy()
     left, right = (pos[:, 0] - radius).min(), (pos[:, 0] + radius).max()
