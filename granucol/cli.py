@@ -26,6 +26,7 @@ EXAMPLES = """examples:
   granucol plot configs/quick.h5 --times 0,10,40 -o fig1.pdf
   granucol movie configs/quick.h5 collapse.mp4    (a GIF when ffmpeg is missing)
   granucol export configs/quick.h5 --xdmf --vtk vtk/ --lammps-dump quick.dump
+  granucol sweep configs/zenit2005/sweep.toml --quick   many columns, table, Figures 3 and 4
 """
 
 PREPARE_EXAMPLES = """examples:
@@ -211,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_bench)
 
+    _add_sweep_parser(sub)
     _add_info_parser(sub)
     _add_plot_parser(sub)
     _add_movie_parser(sub)
@@ -245,6 +247,57 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
 
+
+
+# -- granucol sweep -----------------------------------------------------------------------------
+SWEEP_EXAMPLES = """examples:
+  granucol sweep configs/zenit2005/sweep.toml            local processes, one per core
+  granucol sweep configs/zenit2005/sweep.toml --quick    small N, a few minutes, same outputs
+  granucol sweep configs/zenit2005/sweep.toml --scheduler tcp://host:8786   a Dask cluster
+  granucol sweep configs/zenit2005/sweep.toml --list     the members and which are finished
+  granucol sweep configs/zenit2005/sweep.toml --results-only   table and figures of what finished
+Run the same command again after a kill: finished members are skipped, the others resume.
+"""
+
+
+def _sweep(args):
+    from . import sweep
+    sw = sweep.load_sweep(args.sweep, quick=args.quick)
+    if args.list:
+        for m in sw.members:
+            state = "finished" if m.finished() else ("failed" if m.failed_path.exists() else "to run")
+            print(f"{m.name}\t{state}\t{m.toml}")
+        return 0
+    status = 0
+    if not args.results_only:
+        res = sweep.run_sweep(sw, workers=args.workers, scheduler=args.scheduler,
+                              threads=args.threads_per_member)
+        status = 1 if res["failed"] else 0
+    doc = sweep.write_results(sw, figures=not args.no_figures)
+    print(sweep.format_summary(doc))
+    print(f"table: {sw.output / 'results.csv'} and {sw.output / 'results.json'}")
+    for p in doc["figures"]:
+        print(f"figure: {p}")
+    return status
+
+
+def _add_sweep_parser(sub):
+    p = sub.add_parser("sweep", help="run many columns (axes over a, N, friction, seed, ...)",
+                       description="Run every member of a sweep file (a base config and axes to "
+                                   "vary), locally or on a Dask cluster, resumably; then write "
+                                   "results.csv/.json, the fits of a_crit and the exponent, and "
+                                   "Figures 3 and 4. Exit 1 when a member failed.",
+                       epilog=SWEEP_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("sweep", help="sweep file (TOML)")
+    p.add_argument("--quick", action="store_true", help="the sweep file's [quick] variant (small N)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786)")
+    p.add_argument("--workers", type=int, metavar="N", help="local member processes (default: the cores)")
+    p.add_argument("--threads-per-member", type=int, metavar="T",
+                   help="NUMBA_NUM_THREADS of each member (default: sweep.threads_per_member, 1)")
+    p.add_argument("--list", action="store_true", help="list the members and their state; run nothing")
+    p.add_argument("--results-only", action="store_true", help="run nothing; table and figures of what finished")
+    p.add_argument("--no-figures", action="store_true", help="table and fits only")
+    p.set_defaults(func=_sweep)
 
 
 # -- granucol info ------------------------------------------------------------------------------

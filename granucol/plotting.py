@@ -254,3 +254,76 @@ def write_verification_figures(data: dict, directory) -> list[Path]:
     if "gas" in data:
         made.append(figure_gas(data["gas"], out / "verify_gas_energy.png"))
     return made
+
+
+# -- sweeps: the paper's Figures 3 and 4 --------------------------------------------------------
+FRICTION_STYLE = {0.3: dict(marker="o", mfc="k", mec="k", ls="none"),     # filled circles
+                  0.57: dict(marker="s", mfc="none", mec="k", ls="none")}  # open squares
+_OTHER_MARKERS = "^vD<>p"
+
+
+def _style(mu: float, k: int) -> dict:
+    for m, st in FRICTION_STYLE.items():
+        if abs(mu - m) < 1e-9:
+            return dict(st)
+    return dict(marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], mfc="0.5", mec="k", ls="none")
+
+
+def _sweep_axes(rows, ylabel):
+    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("a = H0/R0")
+    ax.set_ylabel(ylabel)
+    a = np.array([r["aspect_ratio"] for r in rows], float)
+    grid = np.geomspace(min(a.min(), 0.15) * 0.9, max(a.max(), 15.0) * 1.1, 200)
+    return fig, ax, grid
+
+
+def _save(fig, base: Path) -> list:
+    base = Path(base)
+    base.parent.mkdir(parents=True, exist_ok=True)
+    paths = [base.with_suffix(".png"), base.with_suffix(".pdf")]
+    fig.tight_layout()
+    fig.savefig(paths[0], dpi=110)
+    fig.savefig(paths[1])
+    plt.close(fig)
+    return paths
+
+
+def _points(ax, rows, key):
+    for k, mu in enumerate(sorted({r["friction"] for r in rows})):
+        sel = [r for r in rows if r["friction"] == mu]
+        ax.plot([r["aspect_ratio"] for r in sel], [r[key] for r in sel], ms=5,
+                label=f"granucol, μ = {mu:g}", **_style(mu, k))
+
+
+def figure_height(rows, fits, base) -> list:
+    """Figure 3: H_f/R0 against a, log-log; the experimental laws of Lube et al. (2004,
+    dashed: 0.88 a^(1/6) above a = 1.7) and Lajeunesse et al. (2004, solid: a up to 0.74, then
+    0.74), and the fitted law (dotted) above a_crit for each friction."""
+    fig, ax, g = _sweep_axes(rows, "H_f / R0")
+    _points(ax, rows, "final_height")
+    ax.plot(g[g >= 1.7], 0.88 * g[g >= 1.7] ** (1 / 6), "k--", lw=1, label="Lube et al. (2004)")
+    ax.plot(g, np.where(g <= 0.74, g, 0.74), "k-", lw=1, label="Lajeunesse et al. (2004)")
+    for key, f in fits.items():
+        h = f["height_fit"]
+        if h["a_crit"] is None:
+            continue
+        sel = g >= h["a_crit"]
+        ax.plot(g[sel], h["c"] * g[sel] ** h["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
+                lw=1.3, label=f"fit μ = {key}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
+    ax.legend(fontsize=7, frameon=False)
+    return _save(fig, base)
+
+
+def figure_spread(rows, fits, base) -> list:
+    """Figure 4: the runout (R_f - R0)/R0 against a, log-log, with Lube et al. (dashed:
+    1.24 a below 1.7, 1.6 a^(1/2) above) and Lajeunesse et al. (solid: 1.35 a below 0.74,
+    2.0 a^(1/2) above)."""
+    fig, ax, g = _sweep_axes(rows, "(R_f − R0) / R0")
+    _points(ax, rows, "runout")
+    ax.plot(g, np.where(g < 1.7, 1.24 * g, 1.6 * np.sqrt(g)), "k--", lw=1, label="Lube et al. (2004)")
+    ax.plot(g, np.where(g < 0.74, 1.35 * g, 2.0 * np.sqrt(g)), "k-", lw=1, label="Lajeunesse et al. (2004)")
+    ax.legend(fontsize=7, frameon=False)
+    return _save(fig, base)

@@ -1,0 +1,527 @@
+"""Sweeps: many columns from one base config, run locally or on a Dask cluster.
+
+A sweep file (TOML) names a base config and the axes to vary::
+
+    [sweep]
+    name = "zenit2005"
+    base = "base.toml"              # relative to the sweep file
+    output = "../../sweep_runs/zenit2005"   # directory of the members and results
+    unset = []                      # base keys to drop (e.g. "column.half_width" to vary N)
+
+    [axes]                          # every combination is one member
+    "column.aspect_ratio" = [0.2, 0.5, 1.0, 3.0, 10.0]
+    "material.friction" = [0.3, 0.57]
+    "run.seed" = [1, 2]
+
+    [set]                           # keys set in every member
+    "column.half_width" = 18.0
+
+    [quick]                         # --quick: these replace [axes] / merge over [set]
+    output = "../../sweep_runs/zenit2005_quick"
+    unset = ["column.half_width"]   # dropped from [set] and the base
+    axes = { "column.aspect_ratio" = [0.5, 3.0] }
+    set = { "column.n_particles" = 80 }
+
+Each member is an ordinary config <output>/members/<name>.toml (the base's keys with the
+overrides) with run file <name>.h5 next to it, named from its varied parameters
+(``a0.5_mu0.3_seed1``). Every member is validated before any starts.
+
+Running: each member is one ``python -m granucol.sweep member.toml`` process (collapse with
+resume, then its report as <name>.json), NUMBA_NUM_THREADS set for it, submitted to a
+concurrent.futures executor: a local pool of ``workers`` slots, or a dask.distributed
+``Client(scheduler).get_executor()`` -- the same code path. The members' folder must then be
+on a filesystem all workers see. A member with a run file is skipped; a killed or failed
+member is run again with ``--resume`` (continuing from its checkpoint); a member that fails
+writes <name>.failed with why and the others go on.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import copy
+import csv
+import itertools
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .config import TABLES, build_config, tomllib
+from .errors import GranucolError, Interrupted, SimulationError
+from .progress import format_duration
+
+SHORT = {"column.aspect_ratio": "a", "material.friction": "mu", "material.restitution": "eps",
+         "column.n_particles": "N", "run.seed": "seed", "column.half_width": "R0",
+         "contact.unloading_stiffness": "kU", "contact.stiffness": "kL",
+         "material.wall_friction": "muw"}
+SWEEP_KEYS = {"name", "base", "output", "unset", "threads_per_member"}
+TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio",
+                 "aspect_ratio_target", "seed", "initial_height", "final_height",
+                 "final_spread", "runout", "height_ratio", "flat_top", "loose_particles",
+                 "energy_potential", "energy_kinetic", "energy_rotational",
+                 "energy_dissipated", "energy_dissipated_direct", "arrested", "arrest_time",
+                 "wall_seconds"]
+FLAT_TOP_TOLERANCE = 1.0   # d: the centre kept its height when H0 - H_f is below this
+
+
+@dataclass
+class Member:
+    name: str
+    values: dict           # varied key -> value
+    text: str              # the member's config text
+    toml: Path
+    run: Path
+
+    @property
+    def report_path(self) -> Path:
+        return self.run.with_suffix(".json")
+
+    @property
+    def failed_path(self) -> Path:
+        return self.run.with_suffix(".failed")
+
+    def finished(self) -> bool:
+        return self.run.exists() and self.report_path.exists()
+
+
+@dataclass
+class Sweep:
+    source: Path
+    name: str
+    output: Path
+    axes: dict
+    members: list = field(default_factory=list)
+    threads_per_member: int = 1
+
+    @property
+    def members_dir(self) -> Path:
+        return self.output / "members"
+
+
+# -- the sweep file ------------------------------------------------------------------------
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    raise GranucolError(f"cannot write {v!r} into a config")
+
+
+def to_toml(data: dict) -> str:
+    """Config tables of scalars as TOML text."""
+    out = []
+    for tname, table in data.items():
+        out.append(f"[{tname}]")
+        out += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+        out.append("")
+    return "\n".join(out)
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def member_name(values: dict) -> str:
+    parts = []
+    for k, v in values.items():
+        tag = SHORT.get(k, k.split(".")[-1])
+        parts.append(f"{tag}{_fmt(v)}")
+    return "_".join(parts).replace("/", "-").replace(" ", "")
+
+
+def _split_key(where: str, key: str) -> tuple:
+    parts = key.split(".")
+    if len(parts) != 2 or parts[0] not in TABLES:
+        raise GranucolError(f"{where}: '{key}' is not a config key 'table.key' "
+                            f"(tables: {', '.join(TABLES)})")
+    return parts[0], parts[1]
+
+
+def load_sweep(path, quick: bool = False) -> Sweep:
+    """Read a sweep file, build and validate every member (GranucolError listing all
+    problems; nothing is written)."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise GranucolError(f"{path}: sweep file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GranucolError(f"{path}: cannot read: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise GranucolError(f"{path}: malformed TOML: {exc}") from None
+    unknown = set(data) - {"sweep", "axes", "set", "quick"}
+    if unknown:
+        raise GranucolError(f"{path}: unknown table(s) {', '.join(sorted(unknown))} "
+                            f"(a sweep file has [sweep], [axes], [set], [quick])")
+    head = data.get("sweep", {})
+    bad = set(head) - SWEEP_KEYS
+    if bad:
+        raise GranucolError(f"{path}: unknown key(s) sweep.{', sweep.'.join(sorted(bad))} "
+                            f"(known: {', '.join(sorted(SWEEP_KEYS))})")
+    if "base" not in head:
+        raise GranucolError(f"{path}: sweep.base (the base config) is missing")
+    axes = dict(data.get("axes", {}))
+    fixed = dict(data.get("set", {}))
+    output = head.get("output", path.stem)
+    if quick:
+        q = data.get("quick", {})
+        badq = set(q) - {"axes", "set", "output", "unset"}
+        if badq:
+            raise GranucolError(f"{path}: unknown key(s) in [quick]: {', '.join(sorted(badq))}")
+        axes.update(q.get("axes", {}))
+        fixed.update(q.get("set", {}))
+        output = q.get("output", str(output) + "_quick")
+        for key in q.get("unset", []):
+            fixed.pop(key, None)
+            head = dict(head, unset=list(head.get("unset", [])) + [key])
+    for k, v in axes.items():
+        if not isinstance(v, list) or not v:
+            raise GranucolError(f"{path}: axes.\"{k}\" must be a non-empty list of values")
+    base_path = (path.parent / head["base"])
+    try:
+        base = tomllib.loads(base_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise GranucolError(f"{path}: sweep.base = {head['base']!r}: {base_path} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise GranucolError(f"{base_path}: malformed TOML: {exc}") from None
+    for key in head.get("unset", []):
+        t, k = _split_key(f"{path}: sweep.unset", key)
+        base.get(t, {}).pop(k, None)
+    for key, v in fixed.items():
+        t, k = _split_key(f"{path}: set", key)
+        base.setdefault(t, {})[k] = v
+    out_dir = Path(output)
+    out_dir = out_dir if out_dir.is_absolute() else (path.parent / out_dir).resolve()
+    sw = Sweep(source=path, name=head.get("name", path.stem), output=out_dir, axes=axes,
+               threads_per_member=int(head.get("threads_per_member", 1)))
+    keys = list(axes)
+    for key in keys:
+        _split_key(f"{path}: axes", key)
+    errors, names = [], {}
+    for combo in itertools.product(*(axes[k] for k in keys)):
+        values = dict(zip(keys, combo))
+        name = member_name(values)
+        cfg = copy.deepcopy(base)
+        for key, v in values.items():
+            t, k = key.split(".")
+            cfg.setdefault(t, {})[k] = v
+        cfg.setdefault("run", {})["output"] = name + ".h5"
+        header = (f"# member {name} of sweep {sw.name} ({path.name}); base {head['base']}\n"
+                  f"# varied: {', '.join(f'{k} = {_fmt(v)}' for k, v in values.items()) or '-'}\n")
+        text = header + to_toml(cfg)
+        toml_path = sw.members_dir / f"{name}.toml"
+        try:
+            build_config(cfg, source=str(toml_path), text=text)
+        except GranucolError as exc:
+            errors.append(str(exc))
+            continue
+        if name in names:
+            errors.append(f"{path}: members {values} and {names[name]} get the same name {name}")
+        names[name] = values
+        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5"))
+    if errors:
+        raise GranucolError("\n".join(errors))
+    if not sw.members:
+        raise GranucolError(f"{path}: the sweep has no members")
+    return sw
+
+
+# -- running one member ----------------------------------------------------------------------
+_LIVE: set = set()          # Popen objects of members running in this process
+_LIVE_LOCK = threading.Lock()
+_STOPPING = threading.Event()   # set on SIGINT/SIGTERM: start no more members
+
+
+def _die_with_parent():
+    """In the member process: receive SIGTERM when the sweep process dies (Linux), so a
+    killed sweep leaves checkpoints rather than orphans."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except Exception:   # pragma: no cover - not Linux
+        pass
+
+
+def run_member(toml: str, threads: int = 1) -> dict:
+    """Run one member in a child process; returns {'name', 'status', 'seconds', 'message'}.
+    status: 'done', 'failed' (the reason in message and <name>.failed) or 'interrupted'."""
+    toml = Path(toml)
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    t0 = time.time()
+    if _STOPPING.is_set():
+        return {"name": toml.stem, "status": "interrupted", "seconds": 0.0, "message": "not started"}
+    proc = subprocess.Popen([sys.executable, "-m", "granucol.sweep", str(toml)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_die_with_parent if os.name == "posix" else None)
+    with _LIVE_LOCK:
+        _LIVE.add(proc)
+    try:
+        _, err = proc.communicate()
+    finally:
+        with _LIVE_LOCK:
+            _LIVE.discard(proc)
+    seconds = time.time() - t0
+    failed = toml.with_suffix(".failed")
+    if proc.returncode == 0:
+        failed.unlink(missing_ok=True)
+        return {"name": toml.stem, "status": "done", "seconds": seconds, "message": ""}
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    why = next((ln for ln in reversed(lines) if "error" in ln.lower()), lines[-1] if lines else "")
+    status = "interrupted" if proc.returncode in (130, 143, -signal.SIGTERM, -signal.SIGINT) else "failed"
+    if status == "failed":
+        failed.write_text(f"exit status {proc.returncode}\n{why}\n\n" + "\n".join(lines[-30:]) + "\n")
+    return {"name": toml.stem, "status": status, "seconds": seconds,
+            "message": f"exit {proc.returncode}: {why}"}
+
+
+def member_main(argv=None) -> int:
+    """``python -m granucol.sweep member.toml``: collapse (with resume) and write <name>.json."""
+    from .analysis import report
+    from .config import load_config
+    from .runfile import RunFile
+    from .stages import collapse
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        cfg = load_config(argv[0])
+        out = collapse(cfg, resume=True, quiet=True)
+        with RunFile(out) as run:
+            rep = report(run)
+        tmp = out.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(rep, indent=1))
+        os.replace(tmp, out.with_suffix(".json"))
+    except (GranucolError, SimulationError) as exc:
+        print(f"granucol: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    return 0
+
+
+# -- running a sweep --------------------------------------------------------------------------
+def local_workers() -> int:
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:   # pragma: no cover
+        return max(os.cpu_count() or 1, 1)
+
+
+class _Stop:
+    """SIGINT/SIGTERM during a local sweep: stop the running members (they checkpoint) and
+    submit no more."""
+
+    def __enter__(self):
+        self.signum, self._old = None, {}
+        _STOPPING.clear()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handle)
+            except ValueError:   # not the main thread
+                pass
+        return self
+
+    def _handle(self, signum, frame):
+        self.signum = signum
+        _STOPPING.set()
+        with _LIVE_LOCK:
+            for p in list(_LIVE):
+                try:
+                    p.send_signal(signal.SIGTERM)
+                except OSError:
+                    pass
+
+    def __exit__(self, *exc):
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+def write_members(sw: Sweep):
+    """Write each member's config (unchanged ones are left alone)."""
+    sw.members_dir.mkdir(parents=True, exist_ok=True)
+    for m in sw.members:
+        if not m.toml.exists() or m.toml.read_text() != m.text:
+            tmp = m.toml.with_suffix(".toml.tmp")
+            tmp.write_text(m.text)
+            os.replace(tmp, m.toml)
+
+
+def run_sweep(sw: Sweep, workers: int = None, scheduler: str = None, log=None,
+              threads: int = None) -> dict:
+    """Run every unfinished member; returns {'done', 'skipped', 'failed', 'interrupted'}
+    (lists of names). Progress lines (done/total, time left) go to ``log``."""
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    threads = threads or sw.threads_per_member
+    write_members(sw)
+    total = len(sw.members)
+    todo = [m for m in sw.members if not m.finished()]
+    skipped = [m.name for m in sw.members if m.finished()]
+    result = {"done": [], "skipped": skipped, "failed": [], "interrupted": []}
+    if not todo:
+        log(f"sweep {sw.name}: all {total} members finished already")
+        return result
+    client = None
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise GranucolError("--scheduler needs dask.distributed: pip install 'granucol[sweep]'") from None
+        try:
+            client = Client(scheduler, timeout=20)
+        except (OSError, TimeoutError) as exc:
+            raise GranucolError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+        slots = max(sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()), 1)
+        executor = client.get_executor(pure=False)
+        where = f"Dask scheduler {scheduler} ({slots} worker threads)"
+    else:
+        slots = workers or local_workers()
+        executor = cf.ThreadPoolExecutor(max_workers=slots)
+        where = f"{slots} local processes"
+    log(f"sweep {sw.name}: {total} members, {len(skipped)} finished already, running {len(todo)} "
+        f"on {where}, {threads} numba thread(s) each; members in {sw.members_dir}")
+    t0 = time.time()
+    finished = len(skipped)
+    durations = []
+    try:
+        with _Stop() as stop:
+            futures = {executor.submit(run_member, str(m.toml), threads): m for m in todo}
+            pending = set(futures)
+            while pending:
+                done, pending = cf.wait(pending, timeout=0.5, return_when=cf.FIRST_COMPLETED)
+                for fut in done:
+                    m = futures[fut]
+                    try:
+                        r = fut.result()
+                    except Exception as exc:   # e.g. a Dask worker lost
+                        r = {"name": m.name, "status": "failed", "seconds": math.nan,
+                             "message": f"{type(exc).__name__}: {exc}"}
+                        m.failed_path.write_text(r["message"] + "\n")
+                    finished += r["status"] == "done"
+                    result[r["status"]].append(m.name)
+                    if r["status"] == "done":
+                        durations.append(r["seconds"])
+                    left = total - finished - len(result["failed"]) - len(result["interrupted"])
+                    eta = (sum(durations) / len(durations)) * math.ceil(left / slots) if durations else math.nan
+                    if r["status"] == "done":
+                        log(f"[{finished}/{total}] {m.name}: done in {format_duration(r['seconds'])}; "
+                            f"{left} to go, about {format_duration(eta)} left "
+                            f"({format_duration(time.time() - t0)} so far)")
+                    elif r["status"] == "failed":
+                        log(f"[{finished}/{total}] {m.name}: FAILED ({r['message']}); details in "
+                            f"{m.failed_path}; the others go on")
+                    else:
+                        log(f"[{finished}/{total}] {m.name}: interrupted (checkpoint kept)")
+                if stop.signum and pending:   # the running members checkpoint and stop
+                    for fut in pending:
+                        fut.cancel()
+                    pending = {f for f in pending if not f.cancelled()}
+            if stop.signum:
+                name = signal.Signals(stop.signum).name
+                raise Interrupted(f"sweep interrupted by {name}: {finished}/{total} members finished; "
+                                  f"run the same command again to finish the rest", stop.signum)
+    finally:
+        if client is None:
+            executor.shutdown(wait=False, cancel_futures=True)
+        else:
+            client.close()
+    return result
+
+
+# -- results ------------------------------------------------------------------------------------
+def member_row(m: Member, rep: dict) -> dict:
+    """One table row: the varied parameters, then the measured values."""
+    from .export import flatten_report
+    flat = flatten_report(rep)
+    row = {"name": m.name}
+    for k, v in m.values.items():
+        row[k] = v
+    cfg = tomllib.loads(m.text)
+    flat["seed"] = cfg.get("run", {}).get("seed", 1)
+    flat["aspect_ratio_target"] = cfg.get("column", {}).get("aspect_ratio", math.nan)
+    h0_d = rep["initial_height"] * rep["half_width"]
+    hf_d = rep["final_height"] * rep["half_width"]
+    flat["height_ratio"] = rep["final_height"] / rep["initial_height"]
+    flat["flat_top"] = bool(h0_d - hf_d < FLAT_TOP_TOLERANCE)
+    for c in TABLE_COLUMNS[1:]:
+        row.setdefault(c, flat.get(c))
+    return row
+
+
+def collect(sw: Sweep) -> tuple:
+    """Rows of the finished members, and the names of the unfinished/failed ones."""
+    rows, missing = [], []
+    for m in sw.members:
+        if m.finished():
+            rows.append(member_row(m, json.loads(m.report_path.read_text())))
+        else:
+            why = m.failed_path.read_text().splitlines()[1] if m.failed_path.exists() else "not run yet"
+            missing.append({"name": m.name, "why": why})
+    return rows, missing
+
+
+def analyse(rows: list) -> dict:
+    """Per friction: the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top
+    criterion, and a power law of the runout above a_crit."""
+    from . import fit
+    out = {}
+    for mu in sorted({r["friction"] for r in rows}):
+        sel = [r for r in rows if r["friction"] == mu]
+        a = [r["aspect_ratio"] for r in sel]
+        f = fit.fit_piecewise(a, [r["final_height"] for r in sel])
+        ac = f["a_crit"] if f["a_crit"] is not None else 0.0
+        out[_fmt(mu)] = {"friction": mu, "members": len(sel), "height_fit": f,
+                         "flat_top": fit.direct_a_crit(a, [r["flat_top"] for r in sel]),
+                         "runout_fit": fit.power_law(a, [r["runout"] for r in sel], ac)}
+    return out
+
+
+def write_results(sw: Sweep, figures: bool = True) -> dict:
+    """results.csv, results.json (rows, fits, unfinished members) and Figures 3 and 4 in the
+    sweep's output folder; returns the JSON document."""
+    rows, missing = collect(sw)
+    varied = [k for k in sw.axes if k not in TABLE_COLUMNS]
+    cols = ["name"] + varied + TABLE_COLUMNS[1:]
+    sw.output.mkdir(parents=True, exist_ok=True)
+    with open(sw.output / "results.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
+    fits = analyse(rows) if rows else {}
+    cpu = sum(r["wall_seconds"] for r in rows if r.get("wall_seconds") is not None)
+    doc = {"sweep": sw.name, "source": str(sw.source), "members": len(sw.members),
+           "finished": len(rows), "unfinished": missing, "columns": cols, "rows": rows,
+           "fits": fits, "member_seconds_total": cpu,
+           "flat_top_tolerance_d": FLAT_TOP_TOLERANCE, "figures": []}
+    if figures and rows:
+        from .plotting import figure_height, figure_spread
+        doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height")]
+        doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread")]
+    (sw.output / "results.json").write_text(json.dumps(doc, indent=1, default=str))
+    return doc
+
+
+def format_summary(doc: dict) -> str:
+    lines = [f"sweep {doc['sweep']}: {doc['finished']}/{doc['members']} members finished"]
+    for key, f in doc["fits"].items():
+        h = f["height_fit"]
+        if h["a_crit"] is None:
+            lines.append(f"  mu = {key}: {f['members']} members, too few for the fit")
+            continue
+        pm = lambda v, s: f"{v:.3g}" + (f" +/- {s:.2g}" if s is not None else "")  # noqa: E731
+        ft = f["flat_top"]
+        lines.append(f"  mu = {key}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}, "
+                     f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
+                     f"flat top up to a = {ft['largest_flat']}, none from a = {ft['smallest_not_flat']}")
+    for m in doc["unfinished"]:
+        lines.append(f"  unfinished: {m['name']} ({m['why']})")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(member_main())

@@ -1,0 +1,214 @@
+"""Sweeps: members from a base config, validation, the table against the member files,
+failure isolation, a kill in the middle and the same command again, a Dask cluster, the fit."""
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granucol import fit, sweep
+from granucol.analysis import report
+from granucol.cli import main
+from granucol.errors import GranucolError
+from granucol.runfile import RunFile
+
+CONFIGS = Path(__file__).parent.parent / "configs" / "zenit2005"
+
+BASE = """
+[material]
+restitution = 0.75
+friction = 0.5
+
+[contact]
+stiffness = 1.0e5
+
+[column]
+aspect_ratio = 2.0
+n_particles = 60
+stripes = 3
+
+[prepare]
+max_time = 60.0
+rest_kinetic_energy = 1e-5
+
+[run]
+seed = 7
+output = "x.h5"
+dt_fraction = 0.05
+max_time = 12.0
+arrest_window = 1.0
+"""
+
+
+def write_sweep(d: Path, axes: str, extra: str = "") -> Path:
+    (d / "base.toml").write_text(BASE)
+    p = d / "sw.toml"
+    p.write_text(f'[sweep]\nname = "t"\nbase = "base.toml"\noutput = "out"\n{extra}\n[axes]\n{axes}\n')
+    return p
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    """A 4-member sweep run once through the command line: two members settle, two are given
+    prepare.max_time = 0.5 and fail."""
+    d = tmp_path_factory.mktemp("sweep")
+    p = write_sweep(d, '"prepare.max_time" = [0.5, 60.0]\n"column.aspect_ratio" = [0.6, 2.0]\n')
+    status = main(["sweep", str(p), "--workers", "2"])
+    return d, p, status
+
+
+def test_members_named_and_written(swept):
+    d, p, status = swept
+    members = d / "out" / "members"
+    names = sorted(x.stem for x in members.glob("*.toml"))
+    assert names == ["max_time0.5_a0.6", "max_time0.5_a2", "max_time60_a0.6", "max_time60_a2"]
+    text = (members / "max_time60_a2.toml").read_text()
+    from granucol.config import load_config
+    cfg = load_config(members / "max_time60_a2.toml")
+    assert cfg.column.aspect_ratio == 2.0 and cfg.prepare.max_time == 60.0
+    assert cfg.run.output == "max_time60_a2.h5" and cfg.column.n_particles == 60
+    assert "varied: prepare.max_time = 60, column.aspect_ratio = 2" in text
+
+
+def test_failed_members_reported_others_finish(swept):
+    d, p, status = swept
+    assert status == 1   # a member failed
+    members = d / "out" / "members"
+    for name in ("max_time0.5_a0.6", "max_time0.5_a2"):
+        why = (members / f"{name}.failed").read_text()
+        assert "did not come to rest within prepare.max_time" in why
+        assert not (members / f"{name}.h5").exists()
+    doc = json.loads((d / "out" / "results.json").read_text())
+    assert doc["finished"] == 2 and doc["members"] == 4
+    assert {u["name"] for u in doc["unfinished"]} == {"max_time0.5_a0.6", "max_time0.5_a2"}
+    assert all("prepare.max_time" in u["why"] for u in doc["unfinished"])
+
+
+def test_table_matches_member_files(swept):
+    d, p, status = swept
+    with open(d / "out" / "results.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2
+    for col in ("friction", "restitution", "n_particles", "aspect_ratio", "final_height",
+                "final_spread", "runout", "arrest_time", "seed", "column.aspect_ratio",
+                "prepare.max_time", "energy_potential", "energy_kinetic", "wall_seconds", "flat_top"):
+        assert col in rows[0], col
+    for row in rows:
+        with RunFile(d / "out" / "members" / f"{row['name']}.h5") as run:
+            rep = report(run)
+            seed = int(run.parameters["seed"])
+        assert int(row["n_particles"]) == rep["n_particles"] == 60
+        assert int(row["seed"]) == seed == 7
+        assert float(row["column.aspect_ratio"]) in (0.6, 2.0)
+        for k in ("aspect_ratio", "final_height", "final_spread", "runout", "friction", "restitution"):
+            assert float(row[k]) == pytest.approx(rep[k], rel=1e-12), k
+        assert float(row["energy_potential"]) == pytest.approx(rep["energy"]["potential"], rel=1e-12)
+        assert (row["arrest_time"] == "") == (rep["arrest_time"] is None)
+        h0, hf = rep["initial_height"] * rep["half_width"], rep["final_height"] * rep["half_width"]
+        assert row["flat_top"] == str(h0 - hf < sweep.FLAT_TOP_TOLERANCE)
+    assert (d / "out" / "fig3_height.png").stat().st_size > 1000
+    assert (d / "out" / "fig4_spread.pdf").exists()
+
+
+def test_rerun_skips_finished_retries_failed(swept, capsys):
+    d, p, status = swept
+    members = d / "out" / "members"
+    done = {n: (members / f"{n}.h5").stat().st_mtime_ns for n in ("max_time60_a0.6", "max_time60_a2")}
+    failed_before = (members / "max_time0.5_a2.failed").stat().st_mtime_ns
+    assert main(["sweep", str(p), "--workers", "2"]) == 1
+    err = capsys.readouterr().err
+    assert "2 finished already, running 2" in err
+    assert {n: (members / f"{n}.h5").stat().st_mtime_ns for n in done} == done
+    assert (members / "max_time0.5_a2.failed").stat().st_mtime_ns > failed_before
+
+
+def test_invalid_member_stops_before_anything(tmp_path):
+    p = write_sweep(tmp_path, '"material.friction" = [0.3, -1.0]\n"column.aspect_ratio" = [1.0]\n')
+    with pytest.raises(GranucolError) as e:
+        sweep.load_sweep(p)
+    assert "mu-1_a1.toml: material.friction = -1.0: must be >= 0" in str(e.value)
+    assert main(["sweep", str(p)]) == 2
+    assert not (tmp_path / "out").exists()
+    p = write_sweep(tmp_path, '"material.fricton" = [0.3]\n')
+    with pytest.raises(GranucolError, match="did you mean 'friction'"):
+        sweep.load_sweep(p)
+    p = write_sweep(tmp_path, '"friction" = [0.3]\n')
+    with pytest.raises(GranucolError, match="not a config key"):
+        sweep.load_sweep(p)
+
+
+def test_paper_sweep_files_validate():
+    full = sweep.load_sweep(CONFIGS / "sweep.toml")
+    assert len(full.members) == 3 * 2 * 14
+    assert full.members[0].name == "seed1_mu0.3_a0.2"
+    quick = sweep.load_sweep(CONFIGS / "sweep.toml", quick=True)
+    assert len(quick.members) == 8 and quick.output.name == "zenit2005_quick"
+    assert "n_particles = 120" in quick.members[0].text and "half_width" not in quick.members[0].text
+    eps = sweep.load_sweep(CONFIGS / "sweep_restitution.toml")
+    assert sorted({m.values["material.restitution"] for m in eps.members}) == [0.5, 0.75, 0.95]
+    ku = sweep.load_sweep(CONFIGS / "sweep_stiffness.toml")
+    assert all("unloading_stiffness = 799000.0" in m.text for m in ku.members)
+    assert len(sweep.load_sweep(CONFIGS / "sweep_n600.toml").members) == 40
+
+
+def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
+    """SIGKILL the whole sweep (its process group, members too) after the first member
+    finished; the same command then runs only the rest."""
+    p = write_sweep(tmp_path, '"column.aspect_ratio" = [0.6, 1.0, 1.5, 2.0]\n')
+    members = tmp_path / "out" / "members"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    cmd = [sys.executable, "-m", "granucol.cli", "sweep", str(p), "--workers", "1", "--no-figures"]
+    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 120
+    while not list(members.glob("*.json")) and time.time() < deadline:
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    time.sleep(0.2)
+    first = {x.stem: x.stat().st_mtime_ns for x in members.glob("*.json")}
+    assert 1 <= len(first) < 4
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert f"{len(first)} finished already, running {4 - len(first)}" in out.stderr
+    assert f"[4/4]" in out.stderr and "left" in out.stderr
+    assert {n: (members / f"{n}.json").stat().st_mtime_ns for n in first} == first
+    assert len(list(members.glob("*.json"))) == 4
+    with open(tmp_path / "out" / "results.csv") as fh:
+        assert len(list(csv.DictReader(fh))) == 4
+
+
+def test_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    p = write_sweep(tmp_path, '"material.friction" = [0.3, 0.57]\n"column.aspect_ratio" = [1.0]\n')
+    sw = sweep.load_sweep(p)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        res = sweep.run_sweep(sw, scheduler=cluster.scheduler_address, log=lambda s: None)
+    assert sorted(res["done"]) == ["mu0.3_a1", "mu0.57_a1"] and not res["failed"]
+    doc = sweep.write_results(sw, figures=False)
+    assert [r["friction"] for r in sorted(doc["rows"], key=lambda r: r["friction"])] == [0.3, 0.57]
+
+
+def test_piecewise_fit_recovers_known_law():
+    rng = np.random.default_rng(1)
+    a = np.repeat(np.geomspace(0.2, 15, 12), 2)
+    ac, b = 0.45, 0.3
+    h = np.where(a < ac, a, ac ** (1 - b) * a ** b) * np.exp(0.02 * rng.standard_normal(a.size))
+    f = fit.fit_piecewise(a, h, n_boot=100)
+    assert f["a_crit"] == pytest.approx(ac, rel=0.1)
+    assert f["b"] == pytest.approx(b, abs=0.03)
+    assert 0 < f["a_crit_std"] < 0.1 and 0 < f["b_std"] < 0.05
+    assert f["c"] == pytest.approx(f["a_crit"] ** (1 - f["b"]))
+    flat = fit.direct_a_crit([0.2, 0.3, 0.5, 1.0], [True, True, False, False])
+    assert flat == {"largest_flat": 0.3, "smallest_not_flat": 0.5, "consistent": True}
+    pl = fit.power_law([1, 2, 4, 8], [2 * x ** 0.5 for x in (1, 2, 4, 8)], 1.5)
+    assert pl["b"] == pytest.approx(0.5) and pl["n_points"] == 3
+    assert math.isclose(pl["c"], 2.0)
