@@ -79,5 +79,9 @@ def test_shipped_configs_are_valid():
     root = Path(__file__).resolve().parents[1] / "configs"
     configs = sorted(root.rglob("*.toml"))
     assert len(configs) >= 4
+    from granucol.sweep import load_sweep
     for p in configs:
-        load_config(p)
+        if p.read_text().lstrip().startswith("#") and "\n[sweep]" in p.read_text():
+            assert load_sweep(p).members and load_sweep(p, quick=True).members   # a sweep file
+        else:
+            load_config(p)

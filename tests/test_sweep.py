@@ -111,6 +111,8 @@ def test_table_matches_member_files(swept):
             assert float(row[k]) == pytest.approx(rep[k], rel=1e-12), k
         assert float(row["energy_potential"]) == pytest.approx(rep["energy"]["potential"], rel=1e-12)
         assert (row["arrest_time"] == "") == (rep["arrest_time"] is None)
+        if rep["arrested"]:   # an arrested deposit holds at least half of the disks
+            assert rep["loose_particles"] <= rep["n_particles"] / 2
         h0, hf = rep["initial_height"] * rep["half_width"], rep["final_height"] * rep["half_width"]
         assert row["flat_top"] == str(h0 - hf < sweep.FLAT_TOP_TOLERANCE)
     assert (d / "out" / "fig3_height.png").stat().st_size > 1000

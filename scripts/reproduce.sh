@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The reproduction of Zenit (2005), Figures 3 and 4, in resumable steps: run it again after a
+# kill or a reboot and it goes on where it stopped (finished members are skipped).
+#   nohup scripts/reproduce.sh > sweep_runs/reproduce.log 2>&1 &
+# Then docs/reproduction/ is refreshed from what has finished with
+#   scripts/reproduce.sh --results
+set -uo pipefail
+cd "$(dirname "$0")/.."
+sweeps=(configs/zenit2005/sweep_n600.toml configs/zenit2005/sweep.toml
+        configs/zenit2005/sweep_restitution.toml configs/zenit2005/sweep_stiffness.toml)
+if [[ "${1:-}" == "--results" ]]; then
+    for s in "${sweeps[@]}"; do granucol sweep "$s" --results-only; done
+    # what docs/reproduction.md reports: the N = 600 sweep, and each other sweep that has results
+    for d in zenit2005_n600 zenit2005 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_quick; do
+        src=sweep_runs/$d
+        [[ -f $src/results.csv ]] || continue
+        dst=docs/reproduction; [[ $d == zenit2005_n600 ]] || dst=docs/reproduction/${d#zenit2005_}
+        [[ $d == zenit2005 ]] && dst=docs/reproduction/full
+        mkdir -p "$dst"
+        cp "$src"/results.csv "$src"/results.json "$dst"/
+        cp "$src"/fig3_height.png "$src"/fig3_height.pdf "$src"/fig4_spread.png "$src"/fig4_spread.pdf "$dst"/ 2>/dev/null || true
+    done
+    exit 0
+fi
+for s in "${sweeps[@]}"; do
+    echo "== $(date '+%F %T') granucol sweep $s"
+    granucol sweep "$s" || echo "== $s: some members failed (see the .failed files); going on"
+done
+echo "== $(date '+%F %T') all sweeps done"
