@@ -152,7 +152,7 @@ def test_paper_sweep_files_validate():
     assert full.members[0].name == "seed1_mu0.3_a0.2"
     quick = sweep.load_sweep(CONFIGS / "sweep.toml", quick=True)
     assert len(quick.members) == 8 and quick.output.name == "zenit2005_quick"
-    assert "n_particles = 120" in quick.members[0].text and "half_width" not in quick.members[0].text
+    assert "n_particles = 400" in quick.members[0].text and "half_width" not in quick.members[0].text
     eps = sweep.load_sweep(CONFIGS / "sweep_restitution.toml")
     assert sorted({m.values["material.restitution"] for m in eps.members}) == [0.5, 0.75, 0.95]
     ku = sweep.load_sweep(CONFIGS / "sweep_stiffness.toml")
