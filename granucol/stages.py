@@ -12,8 +12,8 @@ log, stored in the run file (granucol/log), in every checkpoint and in a failed 
   cluster of resting disks, see analysis.py) has a mean kinetic energy per disk below
   ``run.arrest_kinetic_energy``, its centre height and spread each changed by less than
   ``run.arrest_extent_change`` since the previous check, and it gained or lost at most
-  max(1, N/1000) disks, and it holds at least half of the disks (else a few disks resting
-  for a moment early in the collapse would pass); the arrest time is that previous check. Loose disks still rolling
+  max(1, N/1000) disks, and it holds at least ``run.arrest_min_deposit`` (default half) of
+  the disks (else a few disks resting for a moment early in the collapse would pass); the arrest time is that previous check. Loose disks still rolling
   do not hold the run open. Otherwise the run ends at ``run.max_time``.
 
 Runs that survive (see checkpoint.py): a stage writes a checkpoint every
@@ -47,7 +47,6 @@ from .simulation import Simulation, State
 
 MAX_OVERLAP = 0.2      # a contact deeper than this fraction of the smaller radius is a blow-up
 ENERGY_MARGIN = 0.05   # fraction of the energy above the floor that kinetic energy may exceed
-MIN_DEPOSIT_FRACTION = 0.5   # an arrested deposit holds at least this fraction of the disks
 
 
 def log(msg: str):
@@ -475,7 +474,7 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
                 quiet_now = (dep.kinetic_per_disk < cfg.run.arrest_kinetic_energy
                              and abs(dep.height - prev["height"]) < tol and abs(dep.spread - prev["spread"]) < tol
                              and abs(dep.n_deposit - prev["n_deposit"]) <= max(1, n // 1000)
-                             and dep.n_deposit >= MIN_DEPOSIT_FRACTION * n)
+                             and dep.n_deposit >= cfg.run.arrest_min_deposit * n)
                 if quiet_now:
                     memo["arrest_time"] = prev_time
                 rep.detail(f"check t* = {state.time:.2f}: " + (

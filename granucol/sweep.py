@@ -65,7 +65,7 @@ TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio
                  "final_spread", "runout", "height_ratio", "flat_top", "loose_particles",
                  "energy_potential", "energy_kinetic", "energy_rotational",
                  "energy_dissipated", "energy_dissipated_direct", "arrested", "arrest_time",
-                 "wall_seconds"]
+                 "wall_seconds", "prepare_wall_seconds"]
 FLAT_TOP_TOLERANCE = 1.0   # d: the centre kept its height when H0 - H_f is below this
 
 
@@ -447,6 +447,11 @@ def member_row(m: Member, rep: dict) -> dict:
     hf_d = rep["final_height"] * rep["half_width"]
     flat["height_ratio"] = rep["final_height"] / rep["initial_height"]
     flat["flat_top"] = bool(h0_d - hf_d < FLAT_TOP_TOLERANCE)
+    prepared = m.run.with_name(m.run.stem + "_prepared" + m.run.suffix)
+    if "prepare_wall_seconds" not in flat and prepared.exists():
+        import h5py
+        with h5py.File(prepared, "r") as f:
+            flat["prepare_wall_seconds"] = float(f["parameters"].attrs.get("wall_seconds", math.nan))
     for c in TABLE_COLUMNS[1:]:
         row.setdefault(c, flat.get(c))
     return row
@@ -493,7 +498,7 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
         for r in rows:
             w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
     fits = analyse(rows) if rows else {}
-    cpu = sum(r["wall_seconds"] for r in rows if r.get("wall_seconds") is not None)
+    cpu = sum((r.get("wall_seconds") or 0.0) + (r.get("prepare_wall_seconds") or 0.0) for r in rows)
     doc = {"sweep": sw.name, "source": str(sw.source), "members": len(sw.members),
            "finished": len(rows), "unfinished": missing, "columns": cols, "rows": rows,
            "fits": fits, "member_seconds_total": cpu,
@@ -504,6 +509,10 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
         doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread")]
     (sw.output / "results.json").write_text(json.dumps(doc, indent=1, default=str))
     return doc
+
+
+def _g(v) -> str:
+    return "-" if v is None else f"{v:.3g}"
 
 
 def format_summary(doc: dict) -> str:
@@ -517,9 +526,12 @@ def format_summary(doc: dict) -> str:
         ft = f["flat_top"]
         lines.append(f"  mu = {key}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}, "
                      f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
-                     f"flat top up to a = {ft['largest_flat']}, none from a = {ft['smallest_not_flat']}")
-    for m in doc["unfinished"]:
-        lines.append(f"  unfinished: {m['name']} ({m['why']})")
+                     f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}")
+    failed = [m for m in doc["unfinished"] if m["why"] != "not run yet"]
+    for m in failed:
+        lines.append(f"  failed: {m['name']} ({m['why']})")
+    if len(doc["unfinished"]) > len(failed):
+        lines.append(f"  not run yet: {len(doc['unfinished']) - len(failed)} members")
     return "\n".join(lines)
 
 

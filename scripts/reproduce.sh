@@ -13,7 +13,7 @@ if [[ "${1:-}" == "--results" ]]; then
     # what docs/reproduction.md reports: the N = 600 sweep, and each other sweep that has results
     for d in zenit2005_n600 zenit2005 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_quick; do
         src=sweep_runs/$d
-        [[ -f $src/results.csv ]] || continue
+        [[ -f $src/results.csv && $(wc -l < "$src"/results.csv) -gt 1 ]] || continue
         dst=docs/reproduction; [[ $d == zenit2005_n600 ]] || dst=docs/reproduction/${d#zenit2005_}
         [[ $d == zenit2005 ]] && dst=docs/reproduction/full
         mkdir -p "$dst"

@@ -78,4 +78,5 @@ dt_fraction = 0.05
 max_time = 60.0
 output_interval = 1.0
 arrest_window = 1.0
+arrest_min_deposit = 0.25
 """

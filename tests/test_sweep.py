@@ -98,7 +98,7 @@ def test_table_matches_member_files(swept):
     assert len(rows) == 2
     for col in ("friction", "restitution", "n_particles", "aspect_ratio", "final_height",
                 "final_spread", "runout", "arrest_time", "seed", "column.aspect_ratio",
-                "prepare.max_time", "energy_potential", "energy_kinetic", "wall_seconds", "flat_top"):
+                "prepare.max_time", "energy_potential", "energy_kinetic", "wall_seconds", "prepare_wall_seconds", "flat_top"):
         assert col in rows[0], col
     for row in rows:
         with RunFile(d / "out" / "members" / f"{row['name']}.h5") as run:
