@@ -76,6 +76,7 @@ class Member:
     text: str              # the member's config text
     toml: Path
     run: Path
+    n_particles: int = 0   # N of the column (from the geometry), for the time estimate
 
     @property
     def report_path(self) -> Path:
@@ -220,14 +221,16 @@ def load_sweep(path, quick: bool = False) -> Sweep:
         text = header + to_toml(cfg)
         toml_path = sw.members_dir / f"{name}.toml"
         try:
-            build_config(cfg, source=str(toml_path), text=text)
+            built = build_config(cfg, source=str(toml_path), text=text)
         except GranucolError as exc:
             errors.append(str(exc))
             continue
         if name in names:
             errors.append(f"{path}: members {values} and {names[name]} get the same name {name}")
         names[name] = values
-        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5"))
+        from .model import column_geometry
+        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5",
+                                 column_geometry(built)[0]))
     if errors:
         raise GranucolError("\n".join(errors))
     if not sw.members:
@@ -387,6 +390,7 @@ def run_sweep(sw: Sweep, workers: int = None, scheduler: str = None, log=None,
     t0 = time.time()
     finished = len(skipped)
     durations = []
+    done_n, left_n = 0, sum(max(m.n_particles, 1) for m in todo)
     try:
         with _Stop() as stop:
             futures = {executor.submit(run_member, str(m.toml), threads): m for m in todo}
@@ -406,7 +410,12 @@ def run_sweep(sw: Sweep, workers: int = None, scheduler: str = None, log=None,
                     if r["status"] == "done":
                         durations.append(r["seconds"])
                     left = total - finished - len(result["failed"]) - len(result["interrupted"])
-                    eta = (sum(durations) / len(durations)) * math.ceil(left / slots) if durations else math.nan
+                    if r["status"] == "done":
+                        done_n += max(m.n_particles, 1)
+                    left_n -= max(m.n_particles, 1)
+                    # time left: seconds per disk so far (a member's cost grows about as N)
+                    # times the disks still to run, shared among the slots
+                    eta = sum(durations) / done_n * left_n / min(slots, max(left, 1)) if durations else math.nan
                     if r["status"] == "done":
                         log(f"[{finished}/{total}] {m.name}: done in {format_duration(r['seconds'])}; "
                             f"{left} to go, about {format_duration(eta)} left "
