@@ -255,6 +255,7 @@ SWEEP_EXAMPLES = """examples:
   granucol sweep configs/zenit2005/sweep.toml --quick    small N, a few minutes, same outputs
   granucol sweep configs/zenit2005/sweep.toml --scheduler tcp://host:8786   a Dask cluster
   granucol sweep configs/zenit2005/sweep.toml --list     the members and which are finished
+  granucol sweep configs/zenit2005/sweep.toml --quick --output /tmp/q   elsewhere
   granucol sweep configs/zenit2005/sweep.toml --results-only   table and figures of what finished
 Run the same command again after a kill: finished members are skipped, the others resume.
 """
@@ -262,7 +263,7 @@ Run the same command again after a kill: finished members are skipped, the other
 
 def _sweep(args):
     from . import sweep
-    sw = sweep.load_sweep(args.sweep, quick=args.quick)
+    sw = sweep.load_sweep(args.sweep, quick=args.quick, output=args.output)
     if args.list:
         for m in sw.members:
             state = "finished" if m.finished() else ("failed" if m.failed_path.exists() else "to run")
@@ -292,6 +293,7 @@ def _add_sweep_parser(sub):
     p.add_argument("--quick", action="store_true", help="the sweep file's [quick] variant (small N)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786)")
     p.add_argument("--workers", type=int, metavar="N", help="local member processes (default: the cores)")
+    p.add_argument("--output", metavar="DIR", help="members and results here instead of the sweep file's output")
     p.add_argument("--threads-per-member", type=int, metavar="T",
                    help="NUMBA_NUM_THREADS of each member (default: sweep.threads_per_member, 1)")
     p.add_argument("--list", action="store_true", help="list the members and their state; run nothing")

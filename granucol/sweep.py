@@ -147,10 +147,10 @@ def _split_key(where: str, key: str) -> tuple:
     return parts[0], parts[1]
 
 
-def load_sweep(path, quick: bool = False) -> Sweep:
+def load_sweep(path, quick: bool = False, output=None) -> Sweep:
     """Read a sweep file, build and validate every member (GranucolError listing all
-    problems; nothing is written)."""
-    path = Path(path)
+    problems; nothing is written). ``output`` replaces the file's output folder."""
+    path, output_override = Path(path), output
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -200,8 +200,11 @@ def load_sweep(path, quick: bool = False) -> Sweep:
     for key, v in fixed.items():
         t, k = _split_key(f"{path}: set", key)
         base.setdefault(t, {})[k] = v
-    out_dir = Path(output)
-    out_dir = out_dir if out_dir.is_absolute() else (path.parent / out_dir).resolve()
+    if output_override is not None:
+        out_dir = Path(output_override).resolve()
+    else:
+        out_dir = Path(output)
+        out_dir = out_dir if out_dir.is_absolute() else (path.parent / out_dir).resolve()
     sw = Sweep(source=path, name=head.get("name", path.stem), output=out_dir, axes=axes,
                threads_per_member=int(head.get("threads_per_member", 1)))
     keys = list(axes)

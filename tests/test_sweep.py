@@ -214,3 +214,29 @@ def test_piecewise_fit_recovers_known_law():
     pl = fit.power_law([1, 2, 4, 8], [2 * x ** 0.5 for x in (1, 2, 4, 8)], 1.5)
     assert pl["b"] == pytest.approx(0.5) and pl["n_points"] == 3
     assert math.isclose(pl["c"], 2.0)
+
+
+@pytest.mark.slow
+def test_paper_quick_sweep_end_to_end(tmp_path):
+    """granucol sweep configs/zenit2005/sweep.toml --quick (8 members of 400 disks, a few
+    minutes): every member arrests, the table matches the member files, the figures exist,
+    and both frictions get an a_crit below 1 with a flat top at a = 0.3."""
+    out = tmp_path / "quick"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    r = subprocess.run([sys.executable, "-m", "granucol.cli", "sweep", str(CONFIGS / "sweep.toml"),
+                        "--quick", "--output", str(out)], env=env, capture_output=True, text=True,
+                       timeout=1800)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["finished"] == 8
+    for row in doc["rows"]:
+        with RunFile(out / "members" / f"{row['name']}.h5") as run:
+            rep = report(run)
+        assert rep["arrested"] and row["n_particles"] == 400
+        assert row["final_height"] == pytest.approx(rep["final_height"], rel=1e-12)
+        assert row["final_spread"] == pytest.approx(rep["final_spread"], rel=1e-12)
+        assert row["flat_top"] == (row["aspect_ratio_target"] < 0.5)
+    for mu in ("0.3", "0.57"):
+        assert 0.2 < doc["fits"][mu]["height_fit"]["a_crit"] < 1.0
+    for f in ("fig3_height.png", "fig3_height.pdf", "fig4_spread.png", "fig4_spread.pdf"):
+        assert (out / f).stat().st_size > 1000
