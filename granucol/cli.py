@@ -235,6 +235,10 @@ def main(argv=None) -> int:
     except (GranucolError, SimulationError) as exc:
         print(f"granucol: error: {exc}", file=sys.stderr)
         return exc.exit_status
+    except BrokenPipeError:   # output piped into a reader that stopped early (| head)
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except OSError as exc:   # e.g. a full disk while numba writes its cache
         where = f" ({exc.filename})" if exc.filename else ""
         print(f"granucol: error: {exc.strerror or exc}{where}", file=sys.stderr)
@@ -242,10 +246,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("granucol: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:   # output piped into a reader that stopped early (| head)
-        import os
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141
 
 
 
