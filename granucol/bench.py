@@ -16,7 +16,6 @@ serial test of the largest displacement that ends every step.
 """
 from __future__ import annotations
 
-import math
 import os
 import platform
 import resource
@@ -121,7 +120,7 @@ def _state_bytes(sim: Simulation) -> int:
 
 def kernel_shares(sim: Simulation, repeats=20) -> dict:
     """Seconds per step of each kernel, timed alone on the current state, and their shares."""
-    from . import forces, history, integrate, neighbors
+    from . import forces, history, neighbors
     s, p, d = sim.state, sim.params, sim.slots
     pi, pj, pxi, pdm, pout = sim._pairs
     nbr_start, nbr_split, nbr_pair = sim._nbr

@@ -7,7 +7,6 @@ has moved more than half the skin since the last rebuild; in the second case it 
 after the drift, and the caller rebuilds the list and completes the step with
 ``compute_forces(..., dt, KICK)``.
 """
-import numpy as np
 from numba import njit, prange
 
 from .forces import KICK, KICK_DRIFT, gather_kick, pair_forces

@@ -6,7 +6,7 @@ decides when to stop or write: the stages in ``stages.py`` do that.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

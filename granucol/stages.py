@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 import os
 import signal
-import sys
 import tempfile
 import time as _time
 from pathlib import Path
@@ -42,15 +41,11 @@ from .config import Config, config_from_text
 from .errors import BlowUp, GranucolError, Interrupted, SimulationError
 from .model import column_geometry, model_parameters, si_scales
 from .progress import Reporter
-from .runfile import RunFile, RunWriter, partial_path
+from .runfile import RunFile, RunWriter
 from .simulation import Simulation, State
 
 MAX_OVERLAP = 0.2      # a contact deeper than this fraction of the smaller radius is a blow-up
 ENERGY_MARGIN = 0.05   # fraction of the energy above the floor that kinetic energy may exceed
-
-
-def log(msg: str):
-    print(msg, file=sys.stderr, flush=True)
 
 
 def place_disks(n: int, half_width: float, size_spread: float, pitch: float, rng):

@@ -1,5 +1,4 @@
 """Same config and seed: bit-identical results whatever the thread count or the skin."""
-import hashlib
 import json
 import os
 import subprocess

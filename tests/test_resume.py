@@ -1,6 +1,5 @@
 """Runs that survive: SIGKILL at random moments and in the middle of checkpoint writes,
 SIGINT/SIGTERM, a full disk; every resumed run ends bit-identical to an uninterrupted one."""
-import os
 import resource
 import shutil
 import signal

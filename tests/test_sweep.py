@@ -179,7 +179,7 @@ def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert f"{len(first)} finished already, running {4 - len(first)}" in out.stderr
-    assert f"[4/4]" in out.stderr and "left" in out.stderr
+    assert "[4/4]" in out.stderr and "left" in out.stderr
     assert {n: (members / f"{n}.json").stat().st_mtime_ns for n in first} == first
     assert len(list(members.glob("*.json"))) == 4
     with open(tmp_path / "out" / "results.csv") as fh:
