@@ -77,7 +77,10 @@ def model_parameters(cfg) -> ModelParameters:
     kl = cfg.contact.stiffness
     ku = cfg.contact.unloading_stiffness
     if ku is None:
-        ku = kl / cfg.material.restitution ** 2
+        # eps^2 underflows to 0 for absurd eps (1e-200): an infinite kU, which the config
+        # checks report as a derived value that is not finite
+        eps2 = cfg.material.restitution ** 2
+        ku = kl / eps2 if eps2 > 0.0 else math.inf
     m_min = (1.0 - cfg.material.size_spread) ** 2
     tc = collision_time(m_min, kl, ku)
     return ModelParameters(
