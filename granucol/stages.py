@@ -261,6 +261,36 @@ def _finish_early(out: Path, rep: Reporter) -> Path:
     return out
 
 
+def _open_writer(stage: str, resumed, out: Path, cfg: Config, derived: dict, sim: Simulation):
+    """The stage's run writer: reopened from a checkpoint, or new with its first frame."""
+    if resumed:
+        return RunWriter.reopen(resumed.path, out, cfg.text)
+    writer = RunWriter(out, stage, cfg.text, derived, sim.state)
+    writer.append_frame(sim.state, sim.energies())
+    return writer
+
+
+def _stage_stepper(sim: Simulation, cfg: Config, rep, ses, memo: dict, writer, rng_state):
+    """The guarded Stepper of a stage, its checkpoint writer (ses.save; rng_state() gives
+    what to store of the RNG) and its frame handler. Returns (stepper, frame, wall_before),
+    wall_before the wall seconds of earlier processes (resumed runs)."""
+    guard = Guard(sim, cfg, memo.get("e_ref"))
+    memo["e_ref"] = guard.e_ref
+    wall_before = memo["wall_seconds"]
+    stepper = Stepper(sim, rep, guard, ses)
+
+    def save():
+        memo["rebuilds"] = sim.rebuilds
+        ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds),
+                       rng_state(), rep.lines)
+    ses.save = save
+
+    def frame():
+        writer.append_frame(sim.state, sim.energies())
+        writer.flush()
+    return stepper, frame, wall_before
+
+
 def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
     d = {k: v for k, v in params.as_dict().items()}
     d.update({"n_particles": n, "half_width": r0, "aspect_ratio_target": cfg.column.aspect_ratio,
@@ -311,25 +341,9 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
     try:
         with _Signals() as sigs:
             ses.signals = sigs
-            if resumed:
-                writer = RunWriter.reopen(resumed.path, out, cfg.text)
-            else:
-                writer = RunWriter(out, "prepared", cfg.text, derived, state)
-                writer.append_frame(state, sim.energies())
-            guard = Guard(sim, cfg, memo.get("e_ref"))
-            memo["e_ref"] = guard.e_ref
-            wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
-            stepper = Stepper(sim, rep, guard, ses)
-
-            def save():
-                memo["rebuilds"] = sim.rebuilds
-                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds),
-                               rng.bit_generator.state, rep.lines)
-            ses.save = save
-
-            def frame():
-                writer.append_frame(state, sim.energies())
-                writer.flush()
+            writer = _open_writer("prepared", resumed, out, cfg, derived, sim)
+            stepper, frame, wall_before = _stage_stepper(sim, cfg, rep, ses, memo, writer,
+                                                         lambda: rng.bit_generator.state)
 
             def at_rest():
                 e = sim.energies()
@@ -439,25 +453,8 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
     try:
         with _Signals() as sigs:
             ses.signals = sigs
-            if resumed:
-                writer = RunWriter.reopen(resumed.path, out, cfg.text)
-            else:
-                writer = RunWriter(out, "collapse", cfg.text, derived, state)
-                writer.append_frame(state, sim.energies())
-            guard = Guard(sim, cfg, memo.get("e_ref"))
-            memo["e_ref"] = guard.e_ref
-            wall_before = memo["wall_seconds"]   # of earlier processes (resumed runs)
-            stepper = Stepper(sim, rep, guard, ses)
-
-            def save():
-                memo["rebuilds"] = sim.rebuilds
-                ses.ckpt.write(writer, sim.snapshot(), dict(memo, wall_seconds=wall_before + stepper.wall_seconds), {},
-                               rep.lines)
-            ses.save = save
-
-            def frame():
-                writer.append_frame(state, sim.energies())
-                writer.flush()
+            writer = _open_writer("collapse", resumed, out, cfg, derived, sim)
+            stepper, frame, wall_before = _stage_stepper(sim, cfg, rep, ses, memo, writer, dict)
 
             def arrested():
                 dep = analysis.measure_deposit(state.pos, state.radius, state.vel, state.omega, state.mass)
