@@ -150,7 +150,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         forces.gather_kick(pos, vel, omega, d["radius"], d["mass"], sim.inv_mass, sim.inv_inertia,
                            nbr_start, nbr_split, nbr_pair, pout, wxi, wdm, False, 0.0,
                            p.kappa_loading, p.kappa_unloading, p.kappa_tangential,
-                           p.wall_friction, p.gravity, 0.0, 0.0, frc, trq, dh, df, el,
+                           p.wall_friction, p.gravity, 0.0, 0.0, 0.0, 0.0, frc, trq, dh, df, el,
                            forces.KICK_DRIFT, sim.ref_pos, sim.disp2)
 
     def rebuild_check():

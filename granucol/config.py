@@ -49,7 +49,12 @@ def _spread(v):
 
 
 def _dt_fraction(v):
-    return None if 0 < v <= 0.2 else "must be in (0, 0.2] (dt / collision time)"
+    return None if 0 < v <= 1.0 else "must be in (0, 1] (dt / collision time)"
+
+
+def _integrator(v):
+    from .model import INTEGRATORS
+    return None if v in INTEGRATORS else f"must be one of {', '.join(map(repr, INTEGRATORS))}"
 
 
 def _n_particles(v):
@@ -102,6 +107,7 @@ class Prepare:
 class Run:
     seed: int = _key(1, "-", "random seed (placement, sizes); same seed and config give bit-identical results", _non_negative)
     output: str = _key("run.h5", "path", "collapse run file (relative to the config file); the settled column goes to <stem>_prepared.h5")
+    integrator: str = _key("verlet", "-", "time integrator: 'verlet' (velocity Verlet, second order) or 'euler' (symplectic Euler: the same positions, velocities and energies first order)", _integrator)
     dt_fraction: float = _key(1.0 / 30.0, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall)", _dt_fraction)
     max_time: float = _key(300.0, "t*", "longest collapse time; runs stop earlier at arrest", _positive)
     output_interval: float = _key(1.0, "t*", "trajectory and energy frame interval", _positive)
@@ -153,11 +159,14 @@ class Config:
         (compared when a collapse starts from a prepared file)."""
         flat = {f"{name}.{k}": v for name in ("material", "contact", "column", "prepare")
                 for k, v in dataclasses.asdict(getattr(self, name)).items()}
-        flat.update({f"run.{k}": getattr(self.run, k) for k in ("seed", "dt_fraction", "neighbor_skin")})
+        flat.update({f"run.{k}": getattr(self.run, k) for k in ("seed", "integrator", "dt_fraction", "neighbor_skin")})
         return flat
 
 
 MAX_STEPS = 2.0 ** 31   # most time steps one stage may need
+# The measured accuracy range (docs/speed_accuracy.md): beyond these, config_warnings warns.
+ACCURATE_DT_FRACTION = 0.05
+ACCURATE_STIFFNESS = 1.0e5
 MAX_PACKING = math.pi / (2.0 * math.sqrt(3.0))   # densest packing of equal disks
 
 TABLES = {"material": Material, "contact": Contact, "column": Column,
@@ -256,7 +265,7 @@ def _cross_checks(cfg: Config) -> list:
     if col.packing_fraction > MAX_PACKING:
         errors.append(f"column.packing_fraction = {col.packing_fraction!r}: more disks than fit; "
                       f"disks cannot pack denser than {MAX_PACKING:.4f} (hexagonal)")
-    from .model import column_geometry, model_parameters, stable_time_step  # no numba import
+    from .model import column_geometry, max_dt_fraction, model_parameters  # no numba import
     try:
         n, r0 = column_geometry(cfg)
         if n < 2:
@@ -273,21 +282,36 @@ def _cross_checks(cfg: Config) -> list:
             errors.append(f"column: the geometry gives R0 = {r0:.3g} d, H0 = {r0 * col.aspect_ratio:.3g} d (not finite)")
     if not errors:
         prm = model_parameters(cfg)
-        stable = stable_time_step(prm, cfg.material.size_spread)
-        bad = [k for k, v in prm.as_dict().items() if not (math.isfinite(v) and v >= 0)]
+        limit = max_dt_fraction(prm)
+        bad = [k for k, v in prm.as_dict().items()
+               if isinstance(v, float) and not (math.isfinite(v) and v >= 0)]
         longest = max(cfg.prepare.max_time, cfg.run.max_time)
-        if bad or not (prm.dt > 0 and stable > 0):
+        if bad or not (prm.dt > 0 and limit > 0):
             errors.append(f"contact.stiffness = {cfg.contact.stiffness!r}, material.restitution = "
                           f"{cfg.material.restitution!r}: derived {', '.join(bad) or 'time step'} not finite or zero")
         elif longest / prm.dt > MAX_STEPS:
             which = "prepare.max_time" if cfg.prepare.max_time >= cfg.run.max_time else "run.max_time"
             errors.append(f"{which} = {longest!r}: {longest / prm.dt:.3g} steps of {prm.dt:.3g} t*, more than "
                           f"{MAX_STEPS:.3g}; lower it or contact.stiffness")
-        elif prm.dt > stable:
-            errors.append(f"run.dt_fraction = {cfg.run.dt_fraction!r}: the time step {prm.dt:.3g} t* is above "
-                          f"the stable limit {stable:.3g} t* of the integrator for these springs; "
-                          f"use run.dt_fraction <= {stable / prm.collision_time:.3g}")
+        elif cfg.run.dt_fraction > limit:
+            errors.append(f"run.dt_fraction = {cfg.run.dt_fraction!r}: above the measured stability limit "
+                          f"{limit:.3g} of {cfg.run.integrator} for these springs (restitution "
+                          f"{prm.restitution:.3g}); use run.dt_fraction <= {limit:.3g}, "
+                          f"and <= {ACCURATE_DT_FRACTION:g} for accurate deposits (README, 'Speed and accuracy')")
     return errors
+
+
+def config_warnings(cfg: Config) -> list[str]:
+    """Settings that run but lie outside the measured accuracy range (docs/speed_accuracy.md)."""
+    warn = []
+    if cfg.run.dt_fraction > ACCURATE_DT_FRACTION * (1 + 1e-9):
+        warn.append(f"run.dt_fraction = {cfg.run.dt_fraction:g} is above {ACCURATE_DT_FRACTION:g}, beyond "
+                    f"the measured accuracy range: deposits may differ from converged ones by more "
+                    f"than the seed-to-seed noise (README, 'Speed and accuracy')")
+    if cfg.contact.stiffness < ACCURATE_STIFFNESS * (1 - 1e-9):
+        warn.append(f"contact.stiffness = {cfg.contact.stiffness:g} is below {ACCURATE_STIFFNESS:g}, beyond "
+                    f"the measured accuracy range (overlaps above ~1 % of d; README, 'Speed and accuracy')")
+    return warn
 
 
 def load_config(path) -> Config:

@@ -143,15 +143,16 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair
 def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
-                k_load, k_unload, k_tan, mu_wall, gravity, dt, dt_slip,
+                k_load, k_unload, k_tan, mu_wall, gravity, dt, h_open, h_close, dt_slip,
                 force, torque, diss_hyst, diss_fric, elastic, mode, ref_pos, disp2):
     """Total force and torque on every disk (see _disk_force), then by mode:
-    FORCES_ONLY, KICK (the closing half kick of this step) or KICK_DRIFT (that, then the
-    opening half kick and drift of the next step, with disp2[i] = |x_i - ref_pos_i|^2).
+    FORCES_ONLY, KICK (the closing kick of this step, v += F/m h_close) or KICK_DRIFT (that,
+    then the opening kick v += F/m h_open and drift x += v dt of the next step, with
+    disp2[i] = |x_i - ref_pos_i|^2). Velocity Verlet: h_open = h_close = dt/2; symplectic
+    Euler: h_open = dt, h_close = 0 (see integrate.KICKS).
     diss_hyst and diss_fric accumulate (cumulative per disk); elastic is overwritten.
     dt_slip: see pair_forces. The arithmetic is the same, operation for operation, as
     separate gather, kick and kick-drift kernels."""
-    h = 0.5 * dt
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
             i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair, pair_out, wall_xi,
@@ -164,13 +165,13 @@ def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
         elastic[i] = es
         if mode == FORCES_ONLY:
             continue
-        vel[i, 0] += fx * inv_mass[i] * h
-        vel[i, 1] += fy * inv_mass[i] * h
-        omega[i] += tq * inv_inertia[i] * h
+        vel[i, 0] += fx * inv_mass[i] * h_close
+        vel[i, 1] += fy * inv_mass[i] * h_close
+        omega[i] += tq * inv_inertia[i] * h_close
         if mode == KICK_DRIFT:
-            vel[i, 0] += fx * inv_mass[i] * h
-            vel[i, 1] += fy * inv_mass[i] * h
-            omega[i] += tq * inv_inertia[i] * h
+            vel[i, 0] += fx * inv_mass[i] * h_open
+            vel[i, 1] += fy * inv_mass[i] * h_open
+            omega[i] += tq * inv_inertia[i] * h_open
             pos[i, 0] += vel[i, 0] * dt
             pos[i, 1] += vel[i, 1] * dt
             dx = pos[i, 0] - ref_pos[i, 0]

@@ -12,6 +12,7 @@ import math
 from dataclasses import asdict, dataclass
 
 G_SI = 9.81  # m/s^2
+INTEGRATORS = ("verlet", "euler")   # run.integrator; their kicks are in integrate.KICKS
 
 
 def mean_disk_area(size_spread: float) -> float:
@@ -49,6 +50,7 @@ class ModelParameters:
     dt: float                   # time step, t*
     neighbor_skin: float        # d
     gravity: float = 1.0        # g in internal units
+    integrator: str = "verlet"  # run.integrator: a key of integrate.KICKS
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -59,17 +61,27 @@ def collision_time(m_eff: float, kappa_loading: float, kappa_unloading: float) -
     return 0.5 * math.pi * (math.sqrt(m_eff / kappa_loading) + math.sqrt(m_eff / kappa_unloading))
 
 
-MAX_CONTACTS = 6   # most neighbours a disk of a dense 2D packing touches
+# Measured stability limits (scripts/stability_limits.py, docs/speed_accuracy.md) as the
+# largest stable dt * omega_fast, omega_fast = sqrt(max(kU, 3 kT) / m) the fastest contact
+# vibration of a disk of mass m on a wall (3 kT/m: a tangential spring acts on translation
+# and rotation, 1/m + r^2/I = 3/m). The same for both integrators (they share one map).
+# "dissipative": the settled 600-disk column (eps = 0.75, mu = 0.57) with its walls removed,
+# stable at dt = 0.40 t_c (dt omega = 1.47) for 30 t*, blown up at once at 0.42 t_c (1.54);
+# "elastic": the frictionless elastic gas and pile of verify.elastic_gas (eps = 1), energy
+# error bounded at dt = 0.15 t_c (dt omega = 0.47), growing without bound from 0.2 t_c (0.63).
+STABLE_OMEGA_DT = {"dissipative": 1.47, "elastic": 0.47}
+MEASURED_RESTITUTION = 0.75   # less dissipative contacts than this get the elastic limit
 
 
-def stable_time_step(params: ModelParameters, size_spread: float) -> float:
-    """Largest stable time step of velocity Verlet (t*): dt < 2/omega_max, with omega_max an
-    upper estimate of the fastest vibration, a disk of the smallest mass m_min held by
-    MAX_CONTACTS neighbours: omega_max^2 = 2 z (kU + 3 kT) / m_min (unloading normal springs,
-    and tangential springs acting on translation and rotation, 1/m + r^2/I = 3/m)."""
-    m_min = (1.0 - size_spread) ** 2
-    k = params.kappa_unloading + 3.0 * params.kappa_tangential
-    return 2.0 / math.sqrt(2.0 * MAX_CONTACTS * k / m_min)
+def max_dt_fraction(params: ModelParameters) -> float:
+    """Largest run.dt_fraction = dt / t_c inside the measured stability limit (STABLE_OMEGA_DT)
+    for these springs: W / (t_c omega_fast), where t_c omega_fast = (pi/2)(sqrt(k_fast/kL) +
+    sqrt(k_fast/kU)) does not depend on the mass."""
+    k_fast = max(params.kappa_unloading, 3.0 * params.kappa_tangential)
+    tc_omega = 0.5 * math.pi * (math.sqrt(k_fast / params.kappa_loading)
+                                + math.sqrt(k_fast / params.kappa_unloading))
+    regime = "dissipative" if params.restitution <= MEASURED_RESTITUTION + 1e-12 else "elastic"
+    return STABLE_OMEGA_DT[regime] / tc_omega
 
 
 def model_parameters(cfg) -> ModelParameters:
@@ -88,7 +100,8 @@ def model_parameters(cfg) -> ModelParameters:
         kappa_tangential=cfg.contact.tangential_stiffness_ratio * kl,
         friction=cfg.material.friction, wall_friction=cfg.wall_friction,
         restitution=math.sqrt(kl / ku), collision_time=tc,
-        dt=cfg.run.dt_fraction * tc, neighbor_skin=cfg.run.neighbor_skin)
+        dt=cfg.run.dt_fraction * tc, neighbor_skin=cfg.run.neighbor_skin,
+        integrator=cfg.run.integrator)
 
 
 def si_scales(cfg) -> dict:

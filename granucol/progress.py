@@ -73,6 +73,12 @@ class Reporter:
         if not self.quiet:
             self._print(text)
 
+    def warning(self, text: str):
+        """A warning: printed even when quiet, always logged."""
+        text = f"[{self.label}] warning: {text}"
+        self._record(text)
+        self._print(text)
+
     def detail(self, text: str):
         """A line printed only when verbose (a rest/arrest check), always logged."""
         text = f"[{self.label}] {text}"

@@ -15,7 +15,7 @@ class ReferenceModel:
     """Disks pos [N,2], vel [N,2], omega [N], radius [N]; mass = (2r)^2, I = m r^2/2."""
 
     def __init__(self, pos, vel, omega, radius, k_load, k_unload, k_tan, mu, mu_wall, dt,
-                 gravity=1.0, half_width=None):
+                 gravity=1.0, half_width=None, integrator="verlet"):
         self.pos = np.array(pos, float)
         self.vel = np.array(vel, float)
         self.omega = np.array(omega, float)
@@ -25,6 +25,7 @@ class ReferenceModel:
         self.kl, self.ku, self.kt = k_load, k_unload, k_tan
         self.mu, self.mu_wall, self.dt, self.g = mu, mu_wall, dt, gravity
         self.half_width = half_width      # None: no side walls
+        self.integrator = integrator      # "verlet" or "euler" (symplectic)
         self.pairs = {}                   # (i, j) -> [xi, dmax]
         self.walls = {}                   # (i, wall) -> [xi, dmax]
         self.force, self.torque = self._forces(slip_time=0.0)
@@ -85,7 +86,13 @@ class ReferenceModel:
         return f, tq
 
     def step(self):
-        """One velocity Verlet step."""
+        """One step: velocity Verlet, or symplectic Euler (v += F/m dt, then x += v dt)."""
+        if self.integrator == "euler":
+            self.vel += self.force / self.mass[:, None] * self.dt
+            self.omega += self.torque / self.inertia * self.dt
+            self.pos += self.vel * self.dt
+            self.force, self.torque = self._forces(slip_time=self.dt)
+            return
         h = 0.5 * self.dt
         self.vel += self.force / self.mass[:, None] * h
         self.omega += self.torque / self.inertia * h

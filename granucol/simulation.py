@@ -118,9 +118,10 @@ class Simulation:
         self.ids = np.arange(state.n, dtype=np.int64)
         self.disp2 = np.zeros(state.n)
         self.rebuilds = 0
+        h_open, h_close = integrate.KICKS[params.integrator]
         self._prm = (params.kappa_loading, params.kappa_unloading, params.kappa_tangential,
                      params.friction, params.wall_friction, params.gravity, params.dt,
-                     params.neighbor_skin)
+                     params.neighbor_skin, h_open * params.dt, h_close * params.dt)
         self._pairs = None
         self._pull()
         self._rebuild(state.contact_keys, state.contact_xi, state.contact_dmax)

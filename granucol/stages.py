@@ -37,7 +37,7 @@ import numpy as np
 from . import analysis
 from . import checkpoint
 from .checkpoint import Checkpointer, checkpoint_path
-from .config import Config, config_from_text
+from .config import Config, config_from_text, config_warnings
 from .errors import BlowUp, GranucolError, Interrupted, SimulationError
 from .model import column_geometry, model_parameters, si_scales
 from .progress import Reporter
@@ -254,6 +254,11 @@ class _Session:
         return exc
 
 
+def _warn(cfg: Config, rep: Reporter):
+    for text in config_warnings(cfg):
+        rep.warning(text)
+
+
 def _finish_early(out: Path, rep: Reporter) -> Path:
     """--resume when the file is there already: nothing to do."""
     Checkpointer(checkpoint_path(out), "").discard()
@@ -315,6 +320,8 @@ def prepare(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: b
     if resume and out.exists():
         return _finish_early(out, rep)
     _preflight(cfg, out, overwrite, resume, "the prepared column", _command)
+    if _command == "prepare":   # a collapse has warned already
+        _warn(cfg, rep)
     params = model_parameters(cfg)
     n, r0 = column_geometry(cfg)
     ses = _Session(cfg, out, "prepare", _command, params, rep)
@@ -422,6 +429,7 @@ def collapse(cfg: Config, overwrite: bool = False, quiet: bool = False, resume: 
     if resume and out.exists():
         return _finish_early(out, rep)
     _preflight(cfg, out, overwrite, resume, "the run file", "collapse")
+    _warn(cfg, rep)
     params = model_parameters(cfg)
     ses = _Session(cfg, out, "collapse", "collapse", params, rep)
     resumed = checkpoint.load(ses.ckpt.path, "collapse", cfg) if resume and ses.ckpt.path.exists() else None

@@ -54,14 +54,14 @@ class Check:
 
 
 def scene_parameters(eps=0.75, mu=0.0, mu_wall=None, kl=KL, m_eff=0.5, dt_fraction=1 / 200,
-                     gravity=0.0, kt_ratio=2 / 7, skin=0.3) -> ModelParameters:
+                     gravity=0.0, kt_ratio=2 / 7, skin=0.3, integrator="verlet") -> ModelParameters:
     """ModelParameters for a hand-built scene; dt = dt_fraction * t_c(m_eff), kU = kL/eps^2."""
     ku = kl / eps ** 2
     tc = collision_time(m_eff, kl, ku)
     return ModelParameters(kappa_loading=kl, kappa_unloading=ku, kappa_tangential=kt_ratio * kl,
                            friction=mu, wall_friction=mu if mu_wall is None else mu_wall,
                            restitution=eps, collision_time=tc, dt=dt_fraction * tc,
-                           neighbor_skin=skin, gravity=gravity)
+                           neighbor_skin=skin, gravity=gravity, integrator=integrator)
 
 
 def dt2_tolerance(dt_fraction: float) -> float:
@@ -486,7 +486,7 @@ GAS_SEEDS = tuple(range(8))
 GAS_STIFFNESS = 1.0e4      # softer than the paper's so that t_c/160 over 10 t* stays cheap
 
 
-def elastic_gas(dt_fraction, seed=0, n_side=6, duration=10.0, kl=GAS_STIFFNESS):
+def elastic_gas(dt_fraction, seed=0, n_side=6, duration=10.0, kl=GAS_STIFFNESS, integrator="verlet"):
     """Frictionless elastic disks (eps = 1, mu = 0) in a box with walls at x = +/-5 and the
     floor, under gravity (which keeps them in the open box), random velocities ~ sqrt(g d).
     Returns the largest total-energy error over `duration` (t*), relative to the initial
@@ -499,7 +499,7 @@ def elastic_gas(dt_fraction, seed=0, n_side=6, duration=10.0, kl=GAS_STIFFNESS):
     st = State.at_rest(pos, radius, half_width=5.0, side_walls=True)
     st.vel[:] = rng.standard_normal((n, 2))
     p = scene_parameters(eps=1.0, mu=0.0, m_eff=float(st.mass.min()), dt_fraction=dt_fraction,
-                         gravity=1.0, kl=kl)
+                         gravity=1.0, kl=kl, integrator=integrator)
     sim = Simulation(st, p)
     e = sim.energies()
     e0, ek0 = e.total, e.kinetic

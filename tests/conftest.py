@@ -8,10 +8,11 @@ KL = 6.91e5
 
 
 def params(eps=0.75, mu=0.5, mu_wall=None, kl=KL, dt_fraction=1 / 50, m_eff=0.5,
-           gravity=1.0, skin=0.3, kt_ratio=2 / 7):
+           gravity=1.0, skin=0.3, kt_ratio=2 / 7, integrator="verlet"):
     """ModelParameters for hand-built scenes; dt = dt_fraction * t_c(m_eff)."""
     return scene_parameters(eps=eps, mu=mu, mu_wall=mu_wall, kl=kl, m_eff=m_eff,
-                            dt_fraction=dt_fraction, gravity=gravity, kt_ratio=kt_ratio, skin=skin)
+                            dt_fraction=dt_fraction, gravity=gravity, kt_ratio=kt_ratio, skin=skin,
+                            integrator=integrator)
 
 
 def jammed_box(n=40, seed=3, half_width=3.0):

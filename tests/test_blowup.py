@@ -64,7 +64,8 @@ def test_soft_contacts_stop_the_run_and_keep_the_checkpoint(tmp_path, capsys):
     assert main(["prepare", str(cfg), "--quiet"]) == 1
     err = capsys.readouterr().err
     assert "overlap by" in err and "contact.stiffness (now 40)" in err and "the last good checkpoint" in err
-    assert err.count("\n") == 1
+    assert "warning: contact.stiffness = 40 is below" in err   # outside the accuracy range
+    assert len([line for line in err.splitlines() if "warning:" not in line]) == 1
     assert not (tmp_path / "tiny_prepared.h5").exists()
     with RunFile(tmp_path / "tiny_prepared.h5.checkpoint", checkpoint=True) as f:
         assert f.checkpoint_attrs["time"] > 0

@@ -1,5 +1,6 @@
 """The kernels against the plain float64 reference path (all pairs, dict history)."""
 import numpy as np
+import pytest
 
 from granucol.reference import ReferenceModel
 from granucol.simulation import Simulation, State
@@ -7,15 +8,17 @@ from granucol.simulation import Simulation, State
 from conftest import jammed_box, params
 
 
-def test_kernels_match_reference_with_walls_friction_and_hysteresis():
+@pytest.mark.parametrize("integrator", ["verlet", "euler"])
+def test_kernels_match_reference_with_walls_friction_and_hysteresis(integrator):
     pos, vel, omega, radius = jammed_box()
-    p = params(mu=0.4, mu_wall=0.6, dt_fraction=1 / 40, kl=2e4, skin=0.2)
+    p = params(mu=0.4, mu_wall=0.6, dt_fraction=1 / 40, kl=2e4, skin=0.2, integrator=integrator)
     st = State.at_rest(pos, radius, half_width=3.0, side_walls=True)
     st.vel[:] = vel
     st.omega[:] = omega
     sim = Simulation(st, p)
     ref = ReferenceModel(pos, vel, omega, radius, p.kappa_loading, p.kappa_unloading,
-                         p.kappa_tangential, p.friction, p.wall_friction, p.dt, half_width=3.0)
+                         p.kappa_tangential, p.friction, p.wall_friction, p.dt, half_width=3.0,
+                         integrator=integrator)
     loaded = 0   # most contacts seen at once with a stretched tangential spring
     for _ in range(30):
         sim.run(10)
