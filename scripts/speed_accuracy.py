@@ -1,19 +1,24 @@
 #!/usr/bin/env python3
-"""Speed against accuracy: the chart and table from the sweeps in configs/speed_accuracy/.
+"""Speed against accuracy (issue 6): the chart, the table and the recommended settings, from
+the sweeps in configs/speed_accuracy/.
 
-Run the sweeps first (both resumable):
-    granucol sweep configs/speed_accuracy/reference.toml
-    granucol sweep configs/speed_accuracy/grid.toml
+Run the sweeps first (all resumable; about 40 min of one core in all):
+    granucol sweep configs/speed_accuracy/reference.toml      # dt = t_c/100, Verlet, paper kL, 3 seeds
+    granucol sweep configs/speed_accuracy/grid.toml           # Verlet, dt = t_c/5 ... t_c/50
+    granucol sweep configs/speed_accuracy/grid_stiffness.toml # kL* = 1e5, 1e4
+    granucol sweep configs/speed_accuracy/grid_euler.toml     # symplectic Euler
 then
     python scripts/speed_accuracy.py [--out docs]
 
-For each grid member (time step dt_fraction x loading stiffness, its own prepared column) it
-takes from the member's report and run file: H_f/R0, R_f/R0, the largest energy-balance error,
-the time of the kinetic-energy peak, the largest overlap of the contacts left in the deposit
-(delta_max / d), and the wall time of the collapse (one numba thread). Errors are against
-the mean of the reference members (dt = t_c/100, paper stiffness, seeds 1-3), whose spread
-(half the max - min range) is printed and drawn as the noise floor. Writes
-<out>/speed_accuracy.png and <out>/speed_accuracy.csv.
+Every member is a 2000-disk column with a ~ 3, at friction 0.3 and 0.57, that prepares and
+collapses itself with its own settings. For each it takes H_f/R0, R_f/R0 and the time of the
+kinetic-energy peak (from frames 0.25 t* apart) and gives their error against the mean of the
+three reference seeds of its friction; also the largest energy-balance error, the largest
+overlap of the contacts left in the deposit (delta_max / d), the collapse cost in
+particle-steps (N x steps, what the wall time is proportional to on an idle machine) and the
+wall time (one numba thread, on the shared machine). The seed-to-seed standard deviation of
+the reference is the noise floor: a grid error below it cannot be told from a change of seed.
+Writes <out>/speed_accuracy.png, <out>/speed_accuracy.csv and prints the recommended rows.
 """
 from __future__ import annotations
 
@@ -26,12 +31,18 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+RUNS = ROOT / "sweep_runs"
+GRIDS = ("speed_accuracy_grid", "speed_accuracy_grid_stiffness", "speed_accuracy_grid_euler")
 QUANTITIES = ("final_height", "final_spread", "kinetic_peak_time")
+PAPER_STIFFNESS = 6.91e5
+EXPLORATION_ERROR = 0.05
+MAX_PUBLICATION_OVERLAP = 0.01   # d: beyond ~1 % bulk behaviour starts to depend on the stiffness
 
 
 def members(directory: Path) -> list[dict]:
-    """The finished members of a sweep: report dict plus settings and derived numbers."""
+    """The finished members of a sweep: report numbers plus their settings."""
     from granucol.config import load_config
+    from granucol.model import model_parameters
     from granucol.runfile import RunFile
     rows = []
     for js in sorted((directory / "members").glob("*.json")):
@@ -39,24 +50,26 @@ def members(directory: Path) -> list[dict]:
         cfg = load_config(js.with_suffix(".toml"))
         with RunFile(js.with_suffix(".h5")) as run:
             st = run.state()
+            steps = run.attrs.get("steps")
+        params = model_parameters(cfg)
         overlap = max(float(st.contact_dmax.max()) if st.contact_dmax.size else 0.0,
                       float(st.wall_dmax.max()))
+        n = int(rep["n_particles"])
+        if steps is None:
+            steps = int(round(rep["end_time"] / params.dt))
         rows.append({
-            "name": js.stem, "stiffness": cfg.contact.stiffness,
-            "dt_fraction": cfg.run.dt_fraction, "seed": cfg.run.seed,
+            "name": js.stem, "friction": cfg.material.friction, "integrator": cfg.run.integrator,
+            "stiffness": cfg.contact.stiffness, "dt_fraction": cfg.run.dt_fraction,
+            "seed": cfg.run.seed, "n_particles": n,
             "final_height": rep["final_height"], "final_spread": rep["final_spread"],
             "kinetic_peak_time": rep["energy"]["kinetic_peak_time"],
             "balance_error_max": rep["energy"]["balance_error_max"],
             "max_overlap": overlap, "wall_seconds": rep["wall_seconds"],
-            "arrested": rep["arrested"],
-            "steps_per_t": 1.0 / (cfg.run.dt_fraction * _collision_time(cfg)),
+            "arrested": rep["arrested"], "arrest_time": rep["arrest_time"],
+            "steps_per_t": 1.0 / params.dt,
+            "particle_steps_per_t": n / params.dt,
         })
     return rows
-
-
-def _collision_time(cfg) -> float:
-    from granucol.model import model_parameters
-    return model_parameters(cfg).collision_time
 
 
 def pareto(points):
@@ -70,69 +83,167 @@ def pareto(points):
     return front
 
 
+def setting(r) -> tuple:
+    return (r["integrator"], r["stiffness"], r["dt_fraction"])
+
+
+def label(s) -> str:
+    integ, k, f = s
+    return f"{integ}, kL* = {k:.3g}, dt = t_c/{1 / f:.3g}"
+
+
+def reference_stats(ref: list[dict]) -> dict:
+    """{friction: {quantity: (mean, relative sample std)}}."""
+    out = {}
+    for mu in sorted({r["friction"] for r in ref}):
+        sel = [r for r in ref if r["friction"] == mu]
+        out[mu] = {q: (float(np.mean([r[q] for r in sel])),
+                       float(np.std([r[q] for r in sel], ddof=1) / abs(np.mean([r[q] for r in sel]))))
+                   for q in QUANTITIES}
+        out[mu]["n"] = len(sel)
+    return out
+
+
+def recommend(grid: list[dict], stats: dict) -> dict:
+    """The cheapest setting (cost per t* at equal N) whose errors in H_f/R0 and R_f/R0 are, at
+    every friction, below the seed noise with deposit overlaps below 1 % of d ('publication'),
+    or below 5 % ('exploration')."""
+    by_setting = {}
+    for r in grid:
+        by_setting.setdefault(setting(r), []).append(r)
+    rows = {}
+    for name in ("publication", "exploration"):
+        ok = []
+        for s, rs in by_setting.items():
+            if len(rs) < len(stats):
+                continue
+            good = all(r["error"] <= (max(stats[r["friction"]]["final_height"][1],
+                                          stats[r["friction"]]["final_spread"][1])
+                                      if name == "publication" else EXPLORATION_ERROR)
+                       and r["arrested"]
+                       and (name == "exploration" or r["max_overlap"] <= MAX_PUBLICATION_OVERLAP)
+                       for r in rs)
+            if good:
+                ok.append((rs[0]["steps_per_t"], s))
+        if ok:
+            rows[name] = min(ok)[1]
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--grid", default=str(ROOT / "sweep_runs" / "speed_accuracy_grid"))
-    ap.add_argument("--reference", default=str(ROOT / "sweep_runs" / "speed_accuracy_reference"))
+    ap.add_argument("--runs", default=str(RUNS), help="folder holding the sweeps' outputs")
     ap.add_argument("--out", default=str(ROOT / "docs"))
+    ap.add_argument("--quick", action="store_true", help="from the sweeps' --quick variants")
     args = ap.parse_args(argv)
-    ref = members(Path(args.reference))
-    grid = members(Path(args.grid))
+    runs = Path(args.runs)
+    sfx = "_quick" if args.quick else ""
+    ref = members(runs / ("speed_accuracy_reference" + sfx))
+    grid = [r for g in GRIDS for r in members(runs / (g + sfx))]
     if not ref or not grid:
         sys.exit("run the reference and grid sweeps first (see the docstring)")
-    mean = {q: float(np.mean([r[q] for r in ref])) for q in QUANTITIES}
-    noise = {q: 0.5 * float(np.ptp([r[q] for r in ref])) / abs(mean[q]) for q in QUANTITIES}
-    for r in grid:
+    stats = reference_stats(ref)
+    for r in grid + ref:
+        st = stats[r["friction"]]
         for q in QUANTITIES:
-            r[f"error_{q}"] = abs(r[q] - mean[q]) / abs(mean[q])
+            r[f"error_{q}"] = abs(r[q] - st[q][0]) / abs(st[q][0])
         r["error"] = max(r["error_final_height"], r["error_final_spread"])
+    base = {r["friction"]: r for r in grid
+            if setting(r) == ("verlet", PAPER_STIFFNESS, 0.02)}
+    for r in grid:
+        b = base.get(r["friction"])
+        r["speedup_vs_dt_1_50"] = b["steps_per_t"] / r["steps_per_t"] if b else float("nan")
+        r["wall_speedup_vs_dt_1_50"] = b["wall_seconds"] / r["wall_seconds"] if b else float("nan")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    fields = ["name", "stiffness", "dt_fraction", "wall_seconds", "steps_per_t", "final_height",
-              "final_spread", "kinetic_peak_time", "error_final_height", "error_final_spread",
-              "error_kinetic_peak_time", "balance_error_max", "max_overlap", "arrested"]
+    fields = ["name", "friction", "integrator", "stiffness", "dt_fraction", "seed", "n_particles",
+              "steps_per_t", "wall_seconds", "speedup_vs_dt_1_50", "wall_speedup_vs_dt_1_50",
+              "final_height", "final_spread", "kinetic_peak_time", "error_final_height",
+              "error_final_spread", "error_kinetic_peak_time", "balance_error_max", "max_overlap",
+              "arrested", "arrest_time"]
     with open(out / "speed_accuracy.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
-        for r in sorted(grid, key=lambda r: (-r["stiffness"], -r["dt_fraction"])):
+        for r in sorted(ref, key=lambda r: (r["friction"], r["seed"])):
+            w.writerow({**r, "name": "reference/" + r["name"]})
+        for r in sorted(grid, key=lambda r: (r["friction"], r["integrator"], -r["stiffness"], -r["dt_fraction"])):
             w.writerow(r)
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    markers = {6.91e5: "o", 1.0e5: "s", 1.0e4: "^"}
-    for k in sorted({r["stiffness"] for r in grid}, reverse=True):
-        sel = sorted([r for r in grid if r["stiffness"] == k], key=lambda r: r["wall_seconds"])
-        ax1.plot([r["wall_seconds"] for r in sel], [max(r["error"], 1e-4) for r in sel],
-                 markers.get(k, "x") + "-", mfc="none", label=f"kL* = {k:.3g}")
-        for r in sel:
-            ax1.annotate(f"1/{1 / r['dt_fraction']:.0f}", (r["wall_seconds"], max(r["error"], 1e-4)),
-                         fontsize=6, xytext=(3, 3), textcoords="offset points")
-        by_dt = sorted(sel, key=lambda r: r["dt_fraction"])
-        ax2.plot([r["dt_fraction"] for r in by_dt], [r["max_overlap"] for r in by_dt],
-                 markers.get(k, "x") + "-", mfc="none", label=f"kL* = {k:.3g}")
-    pts = [(r["wall_seconds"], max(r["error"], 1e-4)) for r in grid]
-    front = pareto(pts)
-    ax1.plot([pts[k][0] for k in front], [pts[k][1] for k in front], "k:", lw=1, label="Pareto front")
-    floor = max(noise["final_height"], noise["final_spread"])
-    ax1.axhspan(1e-4, floor, color="0.85", label=f"seed spread of the reference ({floor:.1%})")
-    ax1.set(xscale="log", yscale="log", xlabel="collapse wall time (s, 1 thread)",
-            ylabel="max relative error of H_f/R0, R_f/R0",
-            title="N = 600, a = 3, mu = 0.57 (labels: dt/t_c)")
-    ax1.legend(fontsize=7)
-    ax2.set(xscale="log", yscale="log", xlabel="dt / t_c", ylabel="largest deposit overlap / d",
-            title="Overlaps in the final deposit")
-    ax2.axhline(0.01, color="0.5", ls="--", lw=0.8)
-    ax2.legend(fontsize=7)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    styles = {("verlet", 6.91e5): ("o", "C0"), ("verlet", 1.0e5): ("s", "C1"),
+              ("verlet", 1.0e4): ("^", "C2"), ("euler", 6.91e5): ("D", "C3")}
+    for ax, mu in zip(axes[0], sorted(stats)):
+        sel = [r for r in grid if r["friction"] == mu]
+        for (integ, k), (mk, col) in styles.items():
+            line = sorted([r for r in sel if r["integrator"] == integ and r["stiffness"] == k],
+                          key=lambda r: r["steps_per_t"])
+            if not line:
+                continue
+            x = [r["particle_steps_per_t"] for r in line]
+            y = [max(r["error"], 1e-4) for r in line]
+            ax.plot(x, y, mk + "-", color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+            for r, xi, yi in zip(line, x, y):
+                ax.annotate(f"1/{1 / r['dt_fraction']:.0f}", (xi, yi), fontsize=6,
+                            xytext=(3, 3), textcoords="offset points")
+        pts = [(r["particle_steps_per_t"], max(r["error"], 1e-4)) for r in sel]
+        front = sorted(pareto(pts), key=lambda k: pts[k][0])
+        ax.plot([pts[k][0] for k in front], [pts[k][1] for k in front], "k:", lw=1, label="Pareto front")
+        refs = [r for r in ref if r["friction"] == mu]
+        ax.plot([r["particle_steps_per_t"] for r in refs], [max(r["error"], 1e-4) for r in refs],
+                "k*", ms=7, label="reference seeds (t_c/100)")
+        floor = max(stats[mu]["final_height"][1], stats[mu]["final_spread"][1])
+        ax.axhspan(1e-4, floor, color="0.88", zorder=0, label=f"seed noise of the reference ({floor:.1%})")
+        ax.axhline(EXPLORATION_ERROR, color="0.5", ls="--", lw=0.8)
+        ax.set(xscale="log", yscale="log", xlabel="cost: particle-steps per t* (N / dt)",
+               ylabel="max relative error of H_f/R0, R_f/R0",
+               title=f"N = {sel[0]['n_particles'] if sel else 0}, a = 3, mu = {mu:g} (labels: dt/t_c)")
+        ax.legend(fontsize=6.5, loc="upper right")
+    ax = axes[1][0]
+    for (integ, k), (mk, col) in styles.items():
+        line = sorted([r for r in grid if r["integrator"] == integ and r["stiffness"] == k],
+                      key=lambda r: r["dt_fraction"])
+        if line:
+            ax.plot([r["dt_fraction"] for r in line], [r["max_overlap"] for r in line], mk,
+                    color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+    ax.axhline(0.01, color="0.5", ls="--", lw=0.8)
+    ax.set(xscale="log", yscale="log", xlabel="dt / t_c", ylabel="largest deposit overlap / d",
+           title="Overlaps left in the deposits (both frictions)")
+    ax.legend(fontsize=7)
+    ax = axes[1][1]
+    for (integ, k), (mk, col) in styles.items():
+        line = sorted([r for r in grid if r["integrator"] == integ and r["stiffness"] == k],
+                      key=lambda r: r["dt_fraction"])
+        if line:
+            ax.plot([r["dt_fraction"] for r in line], [r["balance_error_max"] for r in line], mk,
+                    color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+            ax.plot([r["dt_fraction"] for r in line], [r["error_kinetic_peak_time"] for r in line],
+                    mk, color=col, alpha=0.35)
+    ax.set(xscale="log", yscale="log", xlabel="dt / t_c",
+           ylabel="largest energy-balance error / E0",
+           title="Energy balance (open) and KE-peak time error (faint)")
+    ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "speed_accuracy.png", dpi=110)
-    print("reference (3 seeds): " + ", ".join(f"{q} {mean[q]:.3f} (spread {noise[q]:.1%})" for q in QUANTITIES))
-    print(f"{'member':28s} {'wall s':>7s} {'H_f err':>8s} {'R_f err':>8s} {'t_peak err':>10s} {'balance':>8s} {'overlap/d':>9s}")
-    for r in sorted(grid, key=lambda r: (-r["stiffness"], -r["dt_fraction"])):
-        print(f"{r['name']:28s} {r['wall_seconds']:7.1f} {r['error_final_height']:8.1%} "
-              f"{r['error_final_spread']:8.1%} {r['error_kinetic_peak_time']:10.1%} "
-              f"{r['balance_error_max']:8.1e} {r['max_overlap']:9.2e}")
+    fig.savefig(out / "speed_accuracy.png", dpi=100)
+
+    for mu in sorted(stats):
+        s = stats[mu]
+        print(f"reference mu = {mu:g} ({s['n']} seeds): " + ", ".join(
+            f"{q} {s[q][0]:.3f} (seed std {s[q][1]:.1%})" for q in QUANTITIES))
+    print(f"{'member':44s} {'steps/t*':>9s} {'wall s':>7s} {'H_f err':>8s} {'R_f err':>8s} "
+          f"{'t_pk err':>8s} {'balance':>8s} {'ovl/d':>8s}")
+    for r in sorted(grid, key=lambda r: (r["friction"], r["integrator"], -r["stiffness"], -r["dt_fraction"])):
+        print(f"mu{r['friction']:g} {label(setting(r)):39s} {r['steps_per_t']:9.0f} {r['wall_seconds']:7.1f} "
+              f"{r['error_final_height']:8.1%} {r['error_final_spread']:8.1%} "
+              f"{r['error_kinetic_peak_time']:8.1%} {r['balance_error_max']:8.1e} {r['max_overlap']:8.2e}")
+    for name, s in recommend(grid, stats).items():
+        rs = [r for r in grid if setting(r) == s]
+        print(f"{name}: {label(s)}: {rs[0]['speedup_vs_dt_1_50']:.2f}x fewer steps per t* than "
+              f"Verlet at t_c/50 and the paper's stiffness (wall time "
+              + ", ".join(f"{r['wall_speedup_vs_dt_1_50']:.2f}x at mu = {r['friction']:g}" for r in rs)
+              + "); errors " + ", ".join(f"{r['error']:.1%} at mu = {r['friction']:g}" for r in rs))
     print(f"wrote {out / 'speed_accuracy.png'} and {out / 'speed_accuracy.csv'}")
 
 
