@@ -144,7 +144,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     def contacts():
         forces.pair_forces(pos, vel, omega, d["radius"], pi, pj, pxi2, pdm2, p.kappa_loading,
                            p.kappa_unloading, p.kappa_tangential, p.friction, p.dt,
-                           pout)
+                           False, pout)
 
     def walls_gather():
         forces.gather_kick(pos, vel, omega, d["radius"], d["mass"], sim.inv_mass, sim.inv_inertia,

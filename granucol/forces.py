@@ -25,12 +25,14 @@ FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what gather_kick does after the forc
 
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
-                k_load, k_unload, k_tan, mu, dt_slip, out):
+                k_load, k_unload, k_tan, mu, dt_slip, with_stored, out):
     """Per pair p, one record out[p, :] = (fx, fy on pair_i[p], torque on i, torque on j,
     this step's hysteresis loss, friction work, stored energy, unused): one cache line that
     the gather reads at once. Updates pair_xi, pair_dmax.
     dt_slip: time over which the tangential spring accumulates slip (dt, or 0 to evaluate
-    forces without advancing the history)."""
+    forces without advancing the history). with_stored: also the stored spring energy
+    (out[p, 6]; only read at the last step of a call, for the energies).
+    A pair that was open and stays open keeps its zero record unwritten."""
     for p in prange(pair_i.size):
         i = pair_i[p]
         j = pair_j[p]
@@ -39,6 +41,8 @@ def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
         rsum = radius[i] + radius[j]
         d2 = dx * dx + dy * dy
         if d2 >= rsum * rsum:
+            if pair_dmax[p] == 0.0 and out[p, 5] == 0.0:
+                continue          # open since the last step: the record is zero already
             # not touching: a contact that just opened loses its tangential spring energy
             out[p, 5] = 0.5 * k_tan * pair_xi[p] * pair_xi[p] if pair_dmax[p] > 0.0 else 0.0
             pair_xi[p] = 0.0
@@ -68,7 +72,7 @@ def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
         out[p, 3] = lj * ft
         out[p, 4] = hyst
         out[p, 5] = fric
-        out[p, 6] = e_n + e_t
+        out[p, 6] = e_n + e_t if with_stored else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -94,10 +98,12 @@ def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
 def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair,
                 pair_out,
                 wall_xi, wall_dmax, side_walls, half_width,
-                k_load, k_unload, k_tan, mu_wall, gravity, dt_slip):
+                k_load, k_unload, k_tan, mu_wall, gravity, dt_slip, with_stored):
     """Total force and torque on disk i: gravity, then its pairs in partner order, then the
     floor and (if side_walls) the two walls at x = -/+ half_width. Pair losses and stored
-    energy are split half-and-half between the two disks. Updates disk i's wall history.
+    energy (if with_stored, else 0) are split half-and-half between the two disks. Updates
+    disk i's wall history; a wall the disk neither touches nor touched the step before is
+    skipped (its contact would add zeros).
     Returns (fx, fy, torque, hysteresis loss, friction work, stored energy)."""
     fx = 0.0
     fy = -mass[i] * gravity
@@ -118,7 +124,8 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair
             tq += pair_out[p, 3]
         eh += 0.5 * pair_out[p, 4]
         ef += 0.5 * pair_out[p, 5]
-        es += 0.5 * pair_out[p, 6]
+        if with_stored:
+            es += 0.5 * pair_out[p, 6]
     r = radius[i]
     for w in range(3 if side_walls else 1):     # floor, then left and right walls
         if w == FLOOR:
@@ -127,6 +134,8 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair
             wnx, wny, delta = -1.0, 0.0, r - (pos[i, 0] + half_width)
         else:
             wnx, wny, delta = 1.0, 0.0, r - (half_width - pos[i, 0])
+        if delta <= 0.0 and wall_dmax[i, w] == 0.0:
+            continue
         wfx, wfy, wtq, h, f, s = _wall_contact(i, w, wnx, wny, delta, vel, omega, radius,
                                                wall_xi, wall_dmax, k_load, k_unload, k_tan,
                                                mu_wall, dt_slip)
@@ -135,7 +144,8 @@ def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair
         tq += wtq
         eh += h
         ef += f
-        es += s
+        if with_stored:
+            es += s
     return fx, fy, tq, eh, ef, es
 
 
@@ -150,13 +160,16 @@ def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
     then the opening kick v += F/m h_open and drift x += v dt of the next step, with
     disp2[i] = |x_i - ref_pos_i|^2). Velocity Verlet: h_open = h_close = dt/2; symplectic
     Euler: h_open = dt, h_close = 0 (see integrate.KICKS).
-    diss_hyst and diss_fric accumulate (cumulative per disk); elastic is overwritten.
+    diss_hyst and diss_fric accumulate (cumulative per disk); elastic is overwritten, with the
+    stored energy in FORCES_ONLY and KICK (the last step of a call) and 0 in KICK_DRIFT.
     dt_slip: see pair_forces. The arithmetic is the same, operation for operation, as
     separate gather, kick and kick-drift kernels."""
+    with_stored = mode != KICK_DRIFT
     for i in prange(pos.shape[0]):
         fx, fy, tq, eh, ef, es = _disk_force(
             i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair, pair_out, wall_xi,
-            wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip)
+            wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
+            with_stored)
         force[i, 0] = fx
         force[i, 1] = fy
         torque[i] = tq

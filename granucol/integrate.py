@@ -50,7 +50,7 @@ def compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_i
     wall_xi, wall_dmax, side_walls, half_width = walls
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin, h_open, h_close = prm
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
-                dt_slip, pout)
+                dt_slip, mode != KICK_DRIFT, pout)
     gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pout, wall_xi, wall_dmax, side_walls, half_width, k_load, k_unload,
                 k_tan, mu_wall, gravity, dt, h_open, h_close, dt_slip, force, torque, diss_hyst, diss_fric,
