@@ -167,8 +167,11 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     return timings
 
 
-def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=True) -> dict:
-    """Throughput of `steps` collapse steps on the scene of about n disks with `threads`."""
+def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=True,
+            clock=time.perf_counter) -> dict:
+    """Throughput of `steps` collapse steps on the scene of about n disks with `threads`.
+    clock: wall time by default; time.process_time gives the CPU-time rate, which a loaded
+    machine disturbs less (meaningful as a speed for one thread only)."""
     import numba
     numba.set_num_threads(threads)
     pos, radius = scene(n, source)
@@ -178,9 +181,9 @@ def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=T
     rates = []
     rebuilds0, steps0 = sim.rebuilds, st.step
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         sim.run(steps)
-        rates.append(steps * st.n / (time.perf_counter() - t0))
+        rates.append(steps * st.n / (clock() - t0))
     rebuild_rate = (sim.rebuilds - rebuilds0) / (st.step - steps0)
     per_call = kernel_shares(sim)
     per_step = {k: v * (rebuild_rate if k in ("cells", "history") else 1.0)

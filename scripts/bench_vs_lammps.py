@@ -24,6 +24,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -83,7 +84,8 @@ run {steps}
     path.write_text(text)
 
 
-def run_lammps(lmp: str, procs: int, pos, radius, style: str, steps: int, dt: float) -> dict:
+def run_lammps(lmp: str, procs: int, pos, radius, style: str, steps: int, dt: float,
+               cpu_time: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         write_data(tmp / "scene.data", pos, radius)
@@ -103,6 +105,9 @@ def run_lammps(lmp: str, procs: int, pos, radius, style: str, steps: int, dt: fl
                        out.stdout)
     seconds, _, nsteps, atoms = loops[-1]
     pair = re.findall(r"^Pair\s*\|.*\|\s*([\d.]+)\s*$", out.stdout, re.M)
+    cpu = re.findall(r"^([\d.]+)% CPU use with", out.stdout, re.M)
+    if cpu_time:   # the loop's CPU time: its wall time times the CPU use LAMMPS reports
+        seconds = float(seconds) * float(cpu[-1]) / 100.0
     return {"code": "lammps", "style": style, "procs": procs, "steps": int(nsteps),
             "n_particles": int(atoms),
             "particle_steps_per_second": int(nsteps) * int(atoms) / float(seconds),
@@ -118,6 +123,9 @@ def main(argv=None):
     ap.add_argument("--styles", default="gran/hooke/history,granular")
     ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
     ap.add_argument("--scene", help="LAMMPS text dump of a settled column (id radius mass x y, SI)")
+    ap.add_argument("--cpu-time", action="store_true",
+                    help="rates from CPU time instead of wall time (both codes): less disturbed "
+                         "by other load on the machine; use with --procs 1")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     sizes = [int(v) for v in args.n.split(",")]
@@ -128,7 +136,7 @@ def main(argv=None):
         pos, radius = bench.scene(n, args.scene)
         for p in procs:
             for style in args.styles.split(","):
-                runs = [run_lammps(args.lmp, p, pos, radius, style, args.steps, dt)
+                runs = [run_lammps(args.lmp, p, pos, radius, style, args.steps, dt, args.cpu_time)
                         for _ in range(args.repeats)]
                 best = dict(runs[0], particle_steps_per_second=float(np.median(
                     [r["particle_steps_per_second"] for r in runs])))
@@ -136,7 +144,8 @@ def main(argv=None):
                 print(f"LAMMPS {style:20s} N={best['n_particles']:6d} procs={p}: "
                       f"{best['particle_steps_per_second']:.3g} particle-steps/s "
                       f"(Pair {best['pair_percent']}%)", file=sys.stderr, flush=True)
-            g = bench.measure(len(radius), p, args.steps, args.repeats, args.scene, quiet=True)
+            g = bench.measure(len(radius), p, args.steps, args.repeats, args.scene, quiet=True,
+                              clock=time.process_time if args.cpu_time else time.perf_counter)
             g["code"] = "granucol"
             rows.append(g)
             print(f"granucol {'':18s} N={g['n_particles']:6d} threads={p}: "
