@@ -18,7 +18,8 @@ st.vel[:] = vel; st.omega[:] = omega
 sim = Simulation(st, params(kl=2e4, skin={skin}))
 sim.run(1500)
 h = hashlib.sha256()
-for a in (st.pos, st.vel, st.omega, st.diss_fric, *sim.contact_rows()):
+for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.diss_fric, st.diss_hyst, st.elastic,
+          st.wall_xi, st.wall_dmax, *sim.contact_rows()):
     h.update(np.ascontiguousarray(a).tobytes())
 print(json.dumps({{"hash": h.hexdigest(), "threads": numba.get_num_threads(), "rebuilds": sim.rebuilds}}))
 """
@@ -45,3 +46,45 @@ def test_bit_identical_whatever_the_rebuild_schedule():
     a, b = _run(2, 0.1), _run(2, 0.6)
     assert a["rebuilds"] != b["rebuilds"]
     assert a["hash"] == b["hash"]
+
+
+def test_serial_pass_equals_parallel_kernels_also_when_switching():
+    """One thread takes the one-pass serial kernel (forces.scatter_kick), more threads the
+    pair kernel and the gather: the same bits, also when a run switches between them."""
+    import numba
+    import numpy as np
+    import pytest
+
+    from conftest import jammed_box, params
+    from granucol.simulation import Simulation, State
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs 2 threads")
+
+    def scene():
+        pos, vel, omega, radius = jammed_box(n=200, seed=8, half_width=7.0)
+        st = State.at_rest(pos, radius, half_width=7.0, side_walls=True)
+        st.vel[:] = vel
+        st.omega[:] = omega
+        return st, Simulation(st, params(kl=2e4, skin=0.2))
+
+    def arrays(st, sim):
+        return [st.pos, st.vel, st.omega, st.force, st.torque, st.diss_hyst, st.diss_fric,
+                st.elastic, st.wall_xi, st.wall_dmax, *sim.contact_rows()]
+
+    before = numba.get_num_threads()
+    try:
+        results = []
+        for schedule in ([1, 1, 1, 1], [2, 2, 2, 2], [1, 2, 1, 2]):
+            st, sim = scene()
+            for k, threads in enumerate(schedule):
+                numba.set_num_threads(threads)
+                sim.run(150)
+                if k == 1:
+                    sim.set_side_walls(False)   # a forces-only evaluation between the runs
+            results.append(arrays(st, sim))
+    finally:
+        numba.set_num_threads(before)
+    assert sim.rebuilds > 2
+    for other in results[1:]:
+        for a, b in zip(results[0], other):
+            assert np.array_equal(a, b)

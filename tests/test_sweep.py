@@ -154,7 +154,7 @@ def test_paper_sweep_files_validate():
     assert len(quick.members) == 8 and quick.output.name == "zenit2005_quick"
     assert "n_particles = 400" in quick.members[0].text and "half_width" not in quick.members[0].text
     eps = sweep.load_sweep(CONFIGS / "sweep_restitution.toml")
-    assert sorted({m.values["material.restitution"] for m in eps.members}) == [0.5, 0.75, 0.95]
+    assert sorted({m.values["material.restitution"] for m in eps.members}) == [0.5, 0.95]   # 0.75: the main sweep
     ku = sweep.load_sweep(CONFIGS / "sweep_stiffness.toml")
     assert all("unloading_stiffness = 799000.0" in m.text for m in ku.members)
     assert len(sweep.load_sweep(CONFIGS / "sweep_n600.toml").members) == 40
