@@ -260,13 +260,55 @@ def scatter_kick(id_order, pos, vel, omega, radius, mass, inv_mass, inv_inertia,
                 acc[j, 5] += 0.5 * stored
     largest = 0.0
     for i in range(n):
-        fx, fy, tq, eh, ef, es = _add_walls(
-            i, pos, vel, omega, radius, wall_xi, wall_dmax, side_walls, half_width, k_load,
-            k_unload, k_tan, mu_wall, dt_slip, with_stored,
-            acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5])
-        _finish_disk(i, pos, vel, omega, inv_mass, inv_inertia, dt, h_open, h_close, force,
-                     torque, diss_hyst, diss_fric, elastic, mode, ref_pos, disp2,
-                     fx, fy, tq, eh, ef, es)
-        if mode == KICK_DRIFT and disp2[i] > largest:
-            largest = disp2[i]
+        fx = acc[i, 0]
+        fy = acc[i, 1]
+        tq = acc[i, 2]
+        eh = acc[i, 3]
+        ef = acc[i, 4]
+        es = acc[i, 5]
+        # _add_walls and _finish_disk written out: called here, numba's code for this loop
+        # ran 3x slower (measured; in gather_kick they cost nothing)
+        r = radius[i]
+        for w in range(3 if side_walls else 1):     # as in _add_walls
+            if w == FLOOR:
+                wnx, wny, delta = 0.0, -1.0, r - pos[i, 1]
+            elif w == LEFT:
+                wnx, wny, delta = -1.0, 0.0, r - (pos[i, 0] + half_width)
+            else:
+                wnx, wny, delta = 1.0, 0.0, r - (half_width - pos[i, 0])
+            if delta <= 0.0 and wall_dmax[i, w] == 0.0:
+                continue
+            wfx, wfy, wtq, h, f, st = _wall_contact(i, w, wnx, wny, delta, vel, omega, radius,
+                                                    wall_xi, wall_dmax, k_load, k_unload,
+                                                    k_tan, mu_wall, dt_slip)
+            fx += wfx
+            fy += wfy
+            tq += wtq
+            eh += h
+            ef += f
+            if with_stored:
+                es += st
+        force[i, 0] = fx
+        force[i, 1] = fy
+        torque[i] = tq
+        diss_hyst[i] += eh
+        diss_fric[i] += ef
+        elastic[i] = es
+        if mode == FORCES_ONLY:
+            continue
+        vel[i, 0] += fx * inv_mass[i] * h_close
+        vel[i, 1] += fy * inv_mass[i] * h_close
+        omega[i] += tq * inv_inertia[i] * h_close
+        if mode == KICK_DRIFT:
+            vel[i, 0] += fx * inv_mass[i] * h_open
+            vel[i, 1] += fy * inv_mass[i] * h_open
+            omega[i] += tq * inv_inertia[i] * h_open
+            pos[i, 0] += vel[i, 0] * dt
+            pos[i, 1] += vel[i, 1] * dt
+            dx = pos[i, 0] - ref_pos[i, 0]
+            dy = pos[i, 1] - ref_pos[i, 1]
+            d2 = dx * dx + dy * dy
+            disp2[i] = d2
+            if d2 > largest:
+                largest = d2
     return largest
