@@ -6,6 +6,7 @@ collapse), runfile (HDF5 / H5MD), analysis, plotting, reference (plain float64 p
 """
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -52,4 +53,6 @@ def _preload_tbb():
 
 if "NUMBA_CACHE_DIR" not in os.environ:
     os.environ["NUMBA_CACHE_DIR"] = _numba_cache_dir()
+    if "numba" in sys.modules:   # imported first: it read its config already; the kernels'
+        sys.modules["numba"].config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]   # caches are made later
 _preload_tbb()
