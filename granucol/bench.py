@@ -122,8 +122,8 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     """Seconds per step of each kernel, timed alone on the current state, and their shares."""
     from . import forces, history, neighbors
     s, p, d = sim.state, sim.params, sim.slots
-    pi, pj, pxi, pdm, pout = sim._pairs[:5]
-    nbr_start, nbr_split, nbr_pair = sim._nbr[:3]
+    pi, pj, pxi, pdm, pout = sim._pairs
+    nbr_start, nbr_split, nbr_pair = sim._nbr
     keys, xi, dmax = sim.contact_rows()
     scratch = [d[name].copy() for name in ("pos", "vel", "omega", "wall_xi", "wall_dmax",
                                            "diss_hyst", "diss_fric", "elastic", "force",

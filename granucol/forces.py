@@ -23,33 +23,6 @@ FLOOR, LEFT, RIGHT = 0, 1, 2
 FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what gather_kick does after the forces
 
 
-@njit(cache=True, inline="always")
-def _pair_contact(i, j, pos, vel, omega, radius, xi0, dmax0, k_load, k_unload, k_tan, mu, dt_slip):
-    """The contact of pair (i, j), i the disk of smaller id, with history (xi0, dmax0).
-    Returns (touching, fx, fy on i, torque on i, torque on j, hysteresis loss, friction work,
-    stored energy, new xi, new dmax). Not touching: all zero, but for the friction work of a
-    contact that just opened (its tangential spring energy is lost)."""
-    dx = pos[j, 0] - pos[i, 0]
-    dy = pos[j, 1] - pos[i, 1]
-    rsum = radius[i] + radius[j]
-    d2 = dx * dx + dy * dy
-    if d2 >= rsum * rsum:
-        lost = 0.5 * k_tan * xi0 * xi0 if dmax0 > 0.0 else 0.0
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, lost, 0.0, 0.0, 0.0
-    dist = np.sqrt(d2)
-    nx = dx / dist
-    ny = dy / dist
-    delta = rsum - dist
-    li = radius[i] - 0.5 * delta
-    lj = radius[j] - 0.5 * delta
-    vt = ((vel[j, 0] - vel[i, 0]) * (-ny) + (vel[j, 1] - vel[i, 1]) * nx
-          - (omega[i] * li + omega[j] * lj))
-    fn, dmax, hyst, e_n = walton_braun(delta, dmax0, k_load, k_unload)
-    ft, xi, fric, e_t = cundall_strack(xi0, vt * dt_slip, fn, k_tan, mu)
-    return (True, -fn * nx - ft * ny, -fn * ny + ft * nx, li * ft, lj * ft, hyst, fric,
-            e_n + e_t, xi, dmax)
-
-
 @njit(cache=True, parallel=True)
 def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
                 k_load, k_unload, k_tan, mu, dt_slip, with_stored, out):
@@ -61,20 +34,45 @@ def pair_forces(pos, vel, omega, radius, pair_i, pair_j, pair_xi, pair_dmax,
     (out[p, 6]; only read at the last step of a call, for the energies).
     A pair that was open and stays open keeps its zero record unwritten."""
     for p in prange(pair_i.size):
-        touching, fx, fy, ti, tj, hyst, fric, stored, xi, dmax = _pair_contact(
-            pair_i[p], pair_j[p], pos, vel, omega, radius, pair_xi[p], pair_dmax[p],
-            k_load, k_unload, k_tan, mu, dt_slip)
-        if not touching and pair_dmax[p] == 0.0 and out[p, 5] == 0.0:
-            continue              # open since the last step: the record is zero already
+        i = pair_i[p]
+        j = pair_j[p]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        rsum = radius[i] + radius[j]
+        d2 = dx * dx + dy * dy
+        if d2 >= rsum * rsum:
+            if pair_dmax[p] == 0.0 and out[p, 5] == 0.0:
+                continue          # open since the last step: the record is zero already
+            # not touching: a contact that just opened loses its tangential spring energy
+            out[p, 5] = 0.5 * k_tan * pair_xi[p] * pair_xi[p] if pair_dmax[p] > 0.0 else 0.0
+            pair_xi[p] = 0.0
+            pair_dmax[p] = 0.0
+            out[p, 0] = 0.0
+            out[p, 1] = 0.0
+            out[p, 2] = 0.0
+            out[p, 3] = 0.0
+            out[p, 4] = 0.0
+            out[p, 6] = 0.0
+            continue
+        dist = np.sqrt(d2)
+        nx = dx / dist
+        ny = dy / dist
+        delta = rsum - dist
+        li = radius[i] - 0.5 * delta
+        lj = radius[j] - 0.5 * delta
+        vt = ((vel[j, 0] - vel[i, 0]) * (-ny) + (vel[j, 1] - vel[i, 1]) * nx
+              - (omega[i] * li + omega[j] * lj))
+        fn, dmax, hyst, e_n = walton_braun(delta, pair_dmax[p], k_load, k_unload)
+        ft, xi, fric, e_t = cundall_strack(pair_xi[p], vt * dt_slip, fn, k_tan, mu)
         pair_dmax[p] = dmax
         pair_xi[p] = xi
-        out[p, 0] = fx
-        out[p, 1] = fy
-        out[p, 2] = ti
-        out[p, 3] = tj
+        out[p, 0] = -fn * nx - ft * ny
+        out[p, 1] = -fn * ny + ft * nx
+        out[p, 2] = li * ft
+        out[p, 3] = lj * ft
         out[p, 4] = hyst
         out[p, 5] = fric
-        out[p, 6] = stored if with_stored else 0.0
+        out[p, 6] = e_n + e_t if with_stored else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -97,11 +95,37 @@ def _wall_contact(i, w, wnx, wny, delta, vel, omega, radius, wall_xi, wall_dmax,
 
 
 @njit(cache=True, inline="always")
-def _add_walls(i, pos, vel, omega, radius, wall_xi, wall_dmax, side_walls, half_width,
-               k_load, k_unload, k_tan, mu_wall, dt_slip, with_stored, fx, fy, tq, eh, ef, es):
-    """Add to disk i's sums the floor and (if side_walls) the walls at x = -/+ half_width;
-    a wall the disk neither touches nor touched the step before is skipped (its contact
-    would add zeros). Updates disk i's wall history. Returns the sums."""
+def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair,
+                pair_out,
+                wall_xi, wall_dmax, side_walls, half_width,
+                k_load, k_unload, k_tan, mu_wall, gravity, dt_slip, with_stored):
+    """Total force and torque on disk i: gravity, then its pairs in partner order, then the
+    floor and (if side_walls) the two walls at x = -/+ half_width. Pair losses and stored
+    energy (if with_stored, else 0) are split half-and-half between the two disks. Updates
+    disk i's wall history; a wall the disk neither touches nor touched the step before is
+    skipped (its contact would add zeros).
+    Returns (fx, fy, torque, hysteresis loss, friction work, stored energy)."""
+    fx = 0.0
+    fy = -mass[i] * gravity
+    tq = 0.0
+    eh = 0.0
+    ef = 0.0
+    es = 0.0
+    split = nbr_split[i]
+    for k in range(nbr_start[i], nbr_start[i + 1]):   # partners in id order
+        p = nbr_pair[k]
+        if k >= split:           # i owns the pair (smaller id)
+            fx += pair_out[p, 0]
+            fy += pair_out[p, 1]
+            tq += pair_out[p, 2]
+        else:
+            fx -= pair_out[p, 0]
+            fy -= pair_out[p, 1]
+            tq += pair_out[p, 3]
+        eh += 0.5 * pair_out[p, 4]
+        ef += 0.5 * pair_out[p, 5]
+        if with_stored:
+            es += 0.5 * pair_out[p, 6]
     r = radius[i]
     for w in range(3 if side_walls else 1):     # floor, then left and right walls
         if w == FLOOR:
@@ -125,68 +149,6 @@ def _add_walls(i, pos, vel, omega, radius, wall_xi, wall_dmax, side_walls, half_
     return fx, fy, tq, eh, ef, es
 
 
-@njit(cache=True, inline="always")
-def _finish_disk(i, pos, vel, omega, inv_mass, inv_inertia, dt, h_open, h_close, force, torque,
-                 diss_hyst, diss_fric, elastic, mode, ref_pos, disp2, fx, fy, tq, eh, ef, es):
-    """Store disk i's force, torque and energies, then by mode its kicks and drift (see
-    gather_kick)."""
-    force[i, 0] = fx
-    force[i, 1] = fy
-    torque[i] = tq
-    diss_hyst[i] += eh
-    diss_fric[i] += ef
-    elastic[i] = es
-    if mode == FORCES_ONLY:
-        return
-    vel[i, 0] += fx * inv_mass[i] * h_close
-    vel[i, 1] += fy * inv_mass[i] * h_close
-    omega[i] += tq * inv_inertia[i] * h_close
-    if mode == KICK_DRIFT:
-        vel[i, 0] += fx * inv_mass[i] * h_open
-        vel[i, 1] += fy * inv_mass[i] * h_open
-        omega[i] += tq * inv_inertia[i] * h_open
-        pos[i, 0] += vel[i, 0] * dt
-        pos[i, 1] += vel[i, 1] * dt
-        dx = pos[i, 0] - ref_pos[i, 0]
-        dy = pos[i, 1] - ref_pos[i, 1]
-        disp2[i] = dx * dx + dy * dy
-
-
-@njit(cache=True, inline="always")
-def _disk_force(i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair,
-                pair_out,
-                wall_xi, wall_dmax, side_walls, half_width,
-                k_load, k_unload, k_tan, mu_wall, gravity, dt_slip, with_stored):
-    """Total force and torque on disk i: gravity, then its pairs in partner order, then the
-    walls (_add_walls). Pair losses and stored energy (if with_stored, else 0) are split
-    half-and-half between the two disks.
-    Returns (fx, fy, torque, hysteresis loss, friction work, stored energy)."""
-    fx = 0.0
-    fy = -mass[i] * gravity
-    tq = 0.0
-    eh = 0.0
-    ef = 0.0
-    es = 0.0
-    split = nbr_split[i]
-    for k in range(nbr_start[i], nbr_start[i + 1]):   # partners in id order
-        p = nbr_pair[k]
-        if k >= split:           # i owns the pair (smaller id)
-            fx += pair_out[p, 0]
-            fy += pair_out[p, 1]
-            tq += pair_out[p, 2]
-        else:
-            fx -= pair_out[p, 0]
-            fy -= pair_out[p, 1]
-            tq += pair_out[p, 3]
-        eh += 0.5 * pair_out[p, 4]
-        ef += 0.5 * pair_out[p, 5]
-        if with_stored:
-            es += 0.5 * pair_out[p, 6]
-    return _add_walls(i, pos, vel, omega, radius, wall_xi, wall_dmax, side_walls, half_width,
-                      k_load, k_unload, k_tan, mu_wall, dt_slip, with_stored,
-                      fx, fy, tq, eh, ef, es)
-
-
 @njit(cache=True, parallel=True)
 def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pair_out,
@@ -208,86 +170,6 @@ def gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
             i, pos, vel, omega, radius, mass, nbr_start, nbr_split, nbr_pair, pair_out, wall_xi,
             wall_dmax, side_walls, half_width, k_load, k_unload, k_tan, mu_wall, gravity, dt_slip,
             with_stored)
-        _finish_disk(i, pos, vel, omega, inv_mass, inv_inertia, dt, h_open, h_close, force,
-                     torque, diss_hyst, diss_fric, elastic, mode, ref_pos, disp2,
-                     fx, fy, tq, eh, ef, es)
-
-
-@njit(cache=True)
-def scatter_kick(id_order, pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                 nbr_split, nbr_pair, pair_j, pair_xi, pair_dmax,
-                 wall_xi, wall_dmax, side_walls, half_width,
-                 k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, h_open, h_close, dt_slip,
-                 force, torque, diss_hyst, diss_fric, elastic, mode, ref_pos, disp2, acc):
-    """pair_forces and gather_kick in one serial pass, for one thread: each pair's contact
-    is added at once to both disks' sums (acc[N, 6]: fx, fy, torque, hysteresis, friction,
-    stored), with no per-pair records. Owners are visited in id order (id_order[k]: the slot
-    of the disk with the k-th smallest id) and their pairs in partner-id order, so every
-    disk receives its terms in the order of the gather (partners in id order), and the
-    results are bit-identical to pair_forces + gather_kick. Returns max(disp2) (0 unless
-    KICK_DRIFT). The per-pair records are left stale (see integrate.compute_forces)."""
-    n = pos.shape[0]
-    with_stored = mode != KICK_DRIFT
-    for i in range(n):
-        acc[i, 0] = 0.0
-        acc[i, 1] = -mass[i] * gravity
-        acc[i, 2] = 0.0
-        acc[i, 3] = 0.0
-        acc[i, 4] = 0.0
-        acc[i, 5] = 0.0
-    for s in range(n):
-        i = id_order[s]
-        for k in range(nbr_split[i], nbr_start[i + 1]):
-            p = nbr_pair[k]
-            j = pair_j[p]
-            touching, fx, fy, ti, tj, hyst, fric, stored, xi, dmax = _pair_contact(
-                i, j, pos, vel, omega, radius, pair_xi[p], pair_dmax[p],
-                k_load, k_unload, k_tan, mu, dt_slip)
-            pair_xi[p] = xi
-            pair_dmax[p] = dmax
-            acc[i, 0] += fx
-            acc[i, 1] += fy
-            acc[i, 2] += ti
-            acc[j, 0] -= fx
-            acc[j, 1] -= fy
-            acc[j, 2] += tj
-            acc[i, 3] += 0.5 * hyst
-            acc[j, 3] += 0.5 * hyst
-            acc[i, 4] += 0.5 * fric
-            acc[j, 4] += 0.5 * fric
-            if with_stored:
-                acc[i, 5] += 0.5 * stored
-                acc[j, 5] += 0.5 * stored
-    largest = 0.0
-    for i in range(n):
-        fx = acc[i, 0]
-        fy = acc[i, 1]
-        tq = acc[i, 2]
-        eh = acc[i, 3]
-        ef = acc[i, 4]
-        es = acc[i, 5]
-        # _add_walls and _finish_disk written out: called here, numba's code for this loop
-        # ran 3x slower (measured; in gather_kick they cost nothing)
-        r = radius[i]
-        for w in range(3 if side_walls else 1):     # as in _add_walls
-            if w == FLOOR:
-                wnx, wny, delta = 0.0, -1.0, r - pos[i, 1]
-            elif w == LEFT:
-                wnx, wny, delta = -1.0, 0.0, r - (pos[i, 0] + half_width)
-            else:
-                wnx, wny, delta = 1.0, 0.0, r - (half_width - pos[i, 0])
-            if delta <= 0.0 and wall_dmax[i, w] == 0.0:
-                continue
-            wfx, wfy, wtq, h, f, st = _wall_contact(i, w, wnx, wny, delta, vel, omega, radius,
-                                                    wall_xi, wall_dmax, k_load, k_unload,
-                                                    k_tan, mu_wall, dt_slip)
-            fx += wfx
-            fy += wfy
-            tq += wtq
-            eh += h
-            ef += f
-            if with_stored:
-                es += st
         force[i, 0] = fx
         force[i, 1] = fy
         torque[i] = tq
@@ -307,8 +189,4 @@ def scatter_kick(id_order, pos, vel, omega, radius, mass, inv_mass, inv_inertia,
             pos[i, 1] += vel[i, 1] * dt
             dx = pos[i, 0] - ref_pos[i, 0]
             dy = pos[i, 1] - ref_pos[i, 1]
-            d2 = dx * dx + dy * dy
-            disp2[i] = d2
-            if d2 > largest:
-                largest = d2
-    return largest
+            disp2[i] = dx * dx + dy * dy

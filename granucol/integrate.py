@@ -17,7 +17,7 @@ after the drift, and the caller rebuilds the list and completes the step with
 """
 from numba import njit, prange
 
-from .forces import KICK, KICK_DRIFT, gather_kick, pair_forces, scatter_kick
+from .forces import KICK, KICK_DRIFT, gather_kick, pair_forces
 
 KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in units of dt
 
@@ -39,48 +39,33 @@ def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, dt, h, ref
 @njit(cache=True)
 def compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
                    ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
-                   dt_slip, mode, serial):
-    """The forces and, by mode, the kicks and drift (see forces.gather_kick): with serial (one
-    thread) in one pass by forces.scatter_kick, else pair forces then the per-disk gather
-    (two parallel regions); the results are bit-identical. Returns max(disp2) after a
-    KICK_DRIFT. Tuples keep the signature short:
-    nbr = (nbr_start, nbr_split, nbr_pair, id_order);
-    pairs = (pair_i, pair_j, xi, dmax, out[P, 8], acc[N, 6], records_stale[1]);
+                   dt_slip, mode):
+    """Pair forces, then the per-disk gather and, by mode, the kicks and drift (see
+    forces.gather_kick). Tuples keep the signature short:
+    nbr = (nbr_start, nbr_split, nbr_pair); pairs = (pair_i, pair_j, xi, dmax, out[P, 8]);
     walls = (wall_xi, wall_dmax, side_walls, half_width);
     prm = (k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin, h_open, h_close)."""
-    nbr_start, nbr_split, nbr_pair, id_order = nbr
-    pi, pj, pxi, pdm, pout, acc, stale = pairs
+    nbr_start, nbr_split, nbr_pair = nbr
+    pi, pj, pxi, pdm, pout = pairs
     wall_xi, wall_dmax, side_walls, half_width = walls
     k_load, k_unload, k_tan, mu, mu_wall, gravity, dt, skin, h_open, h_close = prm
-    if serial:
-        stale[0] = True
-        return scatter_kick(id_order, pos, vel, omega, radius, mass, inv_mass, inv_inertia,
-                            nbr_start, nbr_split, nbr_pair, pj, pxi, pdm, wall_xi, wall_dmax,
-                            side_walls, half_width, k_load, k_unload, k_tan, mu, mu_wall,
-                            gravity, dt, h_open, h_close, dt_slip, force, torque, diss_hyst,
-                            diss_fric, elastic, mode, ref_pos, disp2, acc)
-    if stale[0]:   # the records of the serial pass are out of date: start from zeros
-        pout[:] = 0.0
-        stale[0] = False
     pair_forces(pos, vel, omega, radius, pi, pj, pxi, pdm, k_load, k_unload, k_tan, mu,
                 dt_slip, mode != KICK_DRIFT, pout)
     gather_kick(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
                 nbr_pair, pout, wall_xi, wall_dmax, side_walls, half_width, k_load, k_unload,
-                k_tan, mu_wall, gravity, dt, h_open, h_close, dt_slip, force, torque, diss_hyst,
-                diss_fric, elastic, mode, ref_pos, disp2)
-    return disp2.max() if mode == KICK_DRIFT else 0.0
+                k_tan, mu_wall, gravity, dt, h_open, h_close, dt_slip, force, torque, diss_hyst, diss_fric,
+                elastic, mode, ref_pos, disp2)
 
 
 @njit(cache=True)
 def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
-            ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic, serial):
-    """Run up to n_steps steps. Returns (completed steps, rebuild_needed); when
-    rebuild_needed, one more step has been drifted and awaits its forces and closing kick.
+            ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic):
+    """Run up to n_steps steps. Returns (completed steps, rebuild_needed);
+    when rebuild_needed, one more step has been drifted and awaits its forces and closing kick.
 
-    Per step, the forces fused with the closing kick of this step and the opening kick and
-    drift of the next (the last step of the call stops after its closing kick, so velocities
-    are at full steps on return): one serial pass, or two parallel regions (see
-    compute_forces)."""
+    Two parallel regions per step: the pair forces, and the per-disk gather fused with the
+    closing kick of this step and the opening kick and drift of the next (the last step of
+    the call stops after its closing kick, so velocities are at full steps on return)."""
     dt = prm[6]
     quarter_skin2 = 0.25 * prm[7] * prm[7]
     if n_steps == 0:
@@ -90,9 +75,9 @@ def advance(n_steps, pos, vel, omega, force, torque, radius, mass, inv_mass, inv
         return 0, True
     for s in range(n_steps):
         last = s == n_steps - 1
-        largest = compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass,
-                                 inv_inertia, ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst,
-                                 diss_fric, elastic, dt, KICK if last else KICK_DRIFT, serial)
-        if not last and largest > quarter_skin2:
+        compute_forces(pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia,
+                       ref_pos, disp2, nbr, pairs, walls, prm, diss_hyst, diss_fric, elastic,
+                       dt, KICK if last else KICK_DRIFT)
+        if not last and disp2.max() > quarter_skin2:
             return s + 1, True
     return n_steps, False

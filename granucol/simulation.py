@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from . import history, integrate, neighbors
@@ -168,11 +167,8 @@ class Simulation:
         pxi = np.empty(n_pairs)
         pdm = np.empty(n_pairs)
         history.fetch(tk, tx, td, shift, pair_i, pair_j, self.ids, n, pxi, pdm)
-        # per-pair force records (forces.pair_forces), per-disk sums of the serial pass
-        # (forces.scatter_kick), and whether the records are out of date
-        work = (np.zeros((n_pairs, 8)), np.zeros((n, 6)), np.zeros(1, np.bool_))
-        id_order = np.argsort(self.ids, kind="stable")
-        self._nbr = (nbr_start, nbr_split, nbr_pair, id_order)
+        work = (np.zeros((n_pairs, 8)),)   # per-pair force record, see forces.pair_forces
+        self._nbr = (nbr_start, nbr_split, nbr_pair)
         self._pairs = (pair_i, pair_j, pxi, pdm) + work
         self.ref_pos = d["pos"].copy()
         self.rebuilds += 1
@@ -226,7 +222,7 @@ class Simulation:
                                  d["radius"], d["mass"], self.inv_mass, self.inv_inertia,
                                  self.ref_pos, self.disp2, self._nbr, self._pairs, self._walls(),
                                  self._prm, d["diss_hyst"], d["diss_fric"], d["elastic"],
-                                 dt_slip, mode, numba.get_num_threads() == 1)
+                                 dt_slip, mode)
 
     def run(self, n_steps: int):
         """Advance n_steps steps."""
@@ -234,13 +230,12 @@ class Simulation:
         self._pull()
         d = self.slots
         done = 0
-        serial = numba.get_num_threads() == 1   # one serial pass per step (integrate.compute_forces)
         while done < n_steps:
             k, needs_rebuild = integrate.advance(
                 n_steps - done, d["pos"], d["vel"], d["omega"], d["force"], d["torque"],
                 d["radius"], d["mass"], self.inv_mass, self.inv_inertia, self.ref_pos,
                 self.disp2, self._nbr, self._pairs, self._walls(), self._prm, d["diss_hyst"],
-                d["diss_fric"], d["elastic"], serial)
+                d["diss_fric"], d["elastic"])
             done += k
             if needs_rebuild:
                 self._rebuild_now()
