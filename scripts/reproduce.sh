@@ -12,12 +12,12 @@ if [[ "${1:-}" == "--results" ]]; then
     for s in "${sweeps[@]}"; do granucol sweep "$s" --results-only; done
     granucol sweep configs/zenit2005/sweep.toml --quick --results-only
     granucol sweep configs/zenit2005/sweep_restitution.toml --quick --results-only
-    # what docs/reproduction.md reports: the N = 600 sweep, and each other sweep that has results
-    for d in zenit2005_n600 zenit2005 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_quick zenit2005_restitution_quick; do
+    # what docs/reproduction.md reports: the paper's sweep in docs/reproduction/, each other
+    # sweep that has results in a folder of its own
+    for d in zenit2005 zenit2005_n600 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_quick zenit2005_restitution_quick; do
         src=sweep_runs/$d
         [[ -f $src/results.csv && $(wc -l < "$src"/results.csv) -gt 1 ]] || continue
-        dst=docs/reproduction; [[ $d == zenit2005_n600 ]] || dst=docs/reproduction/${d#zenit2005_}
-        [[ $d == zenit2005 ]] && dst=docs/reproduction/full
+        dst=docs/reproduction; [[ $d == zenit2005 ]] || dst=docs/reproduction/${d#zenit2005_}
         mkdir -p "$dst"
         cp "$src"/results.csv "$src"/results.json "$dst"/
         cp "$src"/fig3_height.png "$src"/fig3_height.pdf "$src"/fig4_spread.png "$src"/fig4_spread.pdf "$dst"/ 2>/dev/null || true

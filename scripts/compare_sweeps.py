@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""A sub-sweep against the main sweep, with the main sweep's seed-to-seed spread as the
+yardstick (issue 4: the restitution and stiffness checks the paper did not show).
+
+For every member of the sub-sweep it finds the main-sweep members of the same friction and
+target aspect ratio (all seeds), and prints their mean and standard deviation of H_f/R0 and
+(R_f - R0)/R0, the sub-sweep's value, and the difference in units of that standard
+deviation. Markdown, for docs/reproduction.md.
+
+    python scripts/compare_sweeps.py docs/reproduction/results.csv docs/reproduction/restitution/results.csv
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+
+import numpy as np
+
+QUANTITIES = (("final_height", "H_f/R0"), ("runout", "(R_f − R0)/R0"))
+
+
+def read(path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("main", help="results.csv of the main sweep")
+    ap.add_argument("sub", help="results.csv of the sub-sweep")
+    ap.add_argument("--label", default="restitution", help="the sub-sweep's varied column")
+    args = ap.parse_args(argv)
+    main_rows, sub_rows = read(args.main), read(args.sub)
+    print(f"| μ | a | {args.label} | " + " | ".join(
+        f"{name}: main (mean ± std, n) | {name}: sub | Δ/std" for _, name in QUANTITIES) + " |")
+    print("|---|---|---|" + "---|---|---|" * len(QUANTITIES))
+    ratios = []
+    for r in sorted(sub_rows, key=lambda r: (float(r["friction"]), float(r["aspect_ratio_target"]),
+                                              float(r[args.label]))):
+        same = [m for m in main_rows if m["friction"] == r["friction"]
+                and float(m["aspect_ratio_target"]) == float(r["aspect_ratio_target"])]
+        cells = []
+        for key, _ in QUANTITIES:
+            ref = np.array([float(m[key]) for m in same])
+            value = float(r[key])
+            if ref.size >= 2:
+                std = float(np.std(ref, ddof=1))
+                z = (value - ref.mean()) / std if std > 0 else float("nan")
+                ratios.append(abs(z))
+                cells += [f"{ref.mean():.3f} ± {std:.3f} ({ref.size})", f"{value:.3f}", f"{z:+.1f}"]
+            else:
+                cells += ["—", f"{value:.3f}", "—"]
+        print(f"| {float(r['friction']):g} | {float(r['aspect_ratio_target']):g} | "
+              f"{float(r[args.label]):.3g} | " + " | ".join(cells) + " |")
+    if ratios:
+        print(f"\n|Δ|/std: median {np.median(ratios):.1f}, largest {max(ratios):.1f}, "
+              f"{sum(z > 2 for z in ratios)} of {len(ratios)} above 2")
+
+
+if __name__ == "__main__":
+    main()
