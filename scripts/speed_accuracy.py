@@ -201,26 +201,28 @@ def main(argv=None):
                ylabel="max relative error of H_f/R0, R_f/R0",
                title=f"N = {sel[0]['n_particles'] if sel else 0}, a = 3, mu = {mu:g} (labels: dt/t_c)")
         ax.legend(fontsize=6.5, loc="upper right")
+    def by_dt():
+        """(marker, colour, label, members sorted by dt) per integrator and stiffness."""
+        for (integ, k), (mk, col) in styles.items():
+            line = sorted([r for r in grid if r["integrator"] == integ and r["stiffness"] == k],
+                          key=lambda r: r["dt_fraction"])
+            if line:
+                yield mk, col, f"{integ}, kL* = {k:.3g}", line
+
     ax = axes[1][0]
-    for (integ, k), (mk, col) in styles.items():
-        line = sorted([r for r in grid if r["integrator"] == integ and r["stiffness"] == k],
-                      key=lambda r: r["dt_fraction"])
-        if line:
-            ax.plot([r["dt_fraction"] for r in line], [r["max_overlap"] for r in line], mk,
-                    color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+    for mk, col, name, line in by_dt():
+        ax.plot([r["dt_fraction"] for r in line], [r["max_overlap"] for r in line], mk,
+                color=col, mfc="none", label=name)
     ax.axhline(0.01, color="0.5", ls="--", lw=0.8)
     ax.set(xscale="log", yscale="log", xlabel="dt / t_c", ylabel="largest deposit overlap / d",
            title="Overlaps left in the deposits (both frictions)")
     ax.legend(fontsize=7)
     ax = axes[1][1]
-    for (integ, k), (mk, col) in styles.items():
-        line = sorted([r for r in grid if r["integrator"] == integ and r["stiffness"] == k],
-                      key=lambda r: r["dt_fraction"])
-        if line:
-            ax.plot([r["dt_fraction"] for r in line], [r["balance_error_max"] for r in line], mk,
-                    color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
-            ax.plot([r["dt_fraction"] for r in line], [r["error_kinetic_peak_time"] for r in line],
-                    mk, color=col, alpha=0.35)
+    for mk, col, name, line in by_dt():
+        ax.plot([r["dt_fraction"] for r in line], [r["balance_error_max"] for r in line], mk,
+                color=col, mfc="none", label=name)
+        ax.plot([r["dt_fraction"] for r in line], [r["error_kinetic_peak_time"] for r in line],
+                mk, color=col, alpha=0.35)
     ax.set(xscale="log", yscale="log", xlabel="dt / t_c",
            ylabel="largest energy-balance error / E0",
            title="Energy balance (open) and KE-peak time error (faint)")
