@@ -32,7 +32,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNS = ROOT / "sweep_runs"
-GRIDS = ("speed_accuracy_grid", "speed_accuracy_grid_stiffness", "speed_accuracy_grid_euler")
+GRIDS = ("speed_accuracy_grid", "speed_accuracy_grid_stiffness", "speed_accuracy_grid_euler",
+         "speed_accuracy_grid_seeds")
+DEPOSIT = ("final_height", "final_spread")
 QUANTITIES = ("final_height", "final_spread", "kinetic_peak_time")
 PAPER_STIFFNESS = 6.91e5
 EXPLORATION_ERROR = 0.05
@@ -92,42 +94,85 @@ def label(s) -> str:
     return f"{integ}, kL* = {k:.3g}, dt = t_c/{1 / f:.3g}"
 
 
-def reference_stats(ref: list[dict]) -> dict:
-    """{friction: {quantity: (mean, relative sample std)}}."""
+def reference_stats(ref: list[dict], grid: list[dict]) -> dict:
+    """{friction: {quantity: (reference mean, relative seed std)}, 'n': reference seeds}. The
+    std pools the seed-to-seed spread of the reference and of every grid setting run with
+    several seeds (deviations from each group's own mean), relative to the reference mean."""
     out = {}
     for mu in sorted({r["friction"] for r in ref}):
         sel = [r for r in ref if r["friction"] == mu]
-        out[mu] = {q: (float(np.mean([r[q] for r in sel])),
-                       float(np.std([r[q] for r in sel], ddof=1) / abs(np.mean([r[q] for r in sel]))))
-                   for q in QUANTITIES}
-        out[mu]["n"] = len(sel)
+        groups = [sel] + [g for g in group_settings([r for r in grid if r["friction"] == mu]).values()
+                          if len(g) > 1]
+        out[mu] = {"n": len(sel)}
+        for q in QUANTITIES:
+            mean = float(np.mean([r[q] for r in sel]))
+            ss = sum(float(np.sum((np.array([r[q] for r in g]) - np.mean([r[q] for r in g])) ** 2))
+                     for g in groups)
+            dof = sum(len(g) - 1 for g in groups)
+            out[mu][q] = (mean, float(np.sqrt(ss / dof)) / abs(mean))
+        out[mu]["dof"] = sum(len(g) - 1 for g in groups)
     return out
 
 
-def recommend(grid: list[dict], stats: dict) -> dict:
-    """The cheapest setting (cost per t* at equal N) whose errors in H_f/R0 and R_f/R0 are, at
-    every friction, below the seed noise with deposit overlaps below 1 % of d ('publication'),
-    or below 5 % ('exploration')."""
-    by_setting = {}
-    for r in grid:
-        by_setting.setdefault(setting(r), []).append(r)
-    rows = {}
+def group_settings(rows: list[dict]) -> dict:
+    """{(friction, integrator, stiffness, dt_fraction): [members]}."""
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["friction"],) + setting(r), []).append(r)
+    return groups
+
+
+def settings_table(grid: list[dict], stats: dict) -> list[dict]:
+    """One row per setting and friction: the bias of its seed mean against the reference mean
+    (relative), the bias's standard error from the pooled seed noise, the worst overlap and
+    energy-balance error, and the cost against Verlet at t_c/50 with the paper's stiffness."""
+    # steps per t* of Verlet at t_c/50 with the paper's stiffness (1/t_c = steps_per_t * dt_fraction)
+    base_steps = next((r["steps_per_t"] * r["dt_fraction"] / 0.02 for r in grid
+                       if r["stiffness"] == PAPER_STIFFNESS), float("nan"))
+    rows = []
+    for (mu, integ, k, f), rs in sorted(group_settings(grid).items()):
+        st = stats[mu]
+        row = {"friction": mu, "integrator": integ, "stiffness": k, "dt_fraction": f,
+               "seeds": len(rs), "steps_per_t": rs[0]["steps_per_t"],
+               "max_overlap": max(r["max_overlap"] for r in rs),
+               "balance_error_max": max(r["balance_error_max"] for r in rs),
+               "arrested": all(r["arrested"] for r in rs)}
+        row["speedup_vs_dt_1_50"] = base_steps / row["steps_per_t"]
+        for q in QUANTITIES:
+            mean_ref, sigma = st[q]
+            row[f"bias_{q}"] = (float(np.mean([r[q] for r in rs])) - mean_ref) / mean_ref
+            row[f"bias_{q}_se"] = sigma * np.sqrt(1.0 / len(rs) + 1.0 / st["n"])
+        row["bias"] = max(abs(row[f"bias_{q}"]) for q in DEPOSIT)
+        row["significant"] = any(abs(row[f"bias_{q}"]) > 2 * row[f"bias_{q}_se"] for q in DEPOSIT)
+        rows.append(row)
+    return rows
+
+
+def recommend(table: list[dict]) -> dict:
+    """The cheapest setting, among those run with at least 3 seeds at every friction, whose
+    seed-mean H_f/R0 and R_f/R0 are within 2 standard errors of the reference means (no bias
+    the noise can tell) with deposit overlaps below 1 % of d ('publication'), or within 5 %
+    ('exploration')."""
+    frictions = {r["friction"] for r in table}
+    by = {}
+    for r in table:
+        by.setdefault((r["integrator"], r["stiffness"], r["dt_fraction"]), []).append(r)
+    out = {}
     for name in ("publication", "exploration"):
         ok = []
-        for s, rs in by_setting.items():
-            if len(rs) < len(stats):
+        for s, rs in by.items():
+            if {r["friction"] for r in rs} != frictions or min(r["seeds"] for r in rs) < 3:
                 continue
-            good = all(r["error"] <= (max(stats[r["friction"]]["final_height"][1],
-                                          stats[r["friction"]]["final_spread"][1])
-                                      if name == "publication" else EXPLORATION_ERROR)
-                       and r["arrested"]
-                       and (name == "exploration" or r["max_overlap"] <= MAX_PUBLICATION_OVERLAP)
-                       for r in rs)
+            if name == "publication":
+                good = all(not r["significant"] and r["max_overlap"] <= MAX_PUBLICATION_OVERLAP
+                           and r["arrested"] for r in rs)
+            else:
+                good = all(r["bias"] <= EXPLORATION_ERROR and r["arrested"] for r in rs)
             if good:
                 ok.append((rs[0]["steps_per_t"], s))
         if ok:
-            rows[name] = min(ok)[1]
-    return rows
+            out[name] = min(ok)[1]
+    return out
 
 
 def main(argv=None):
@@ -142,7 +187,7 @@ def main(argv=None):
     grid = [r for g in GRIDS for r in members(runs / (g + sfx))]
     if not ref or not grid:
         sys.exit("run the reference and grid sweeps first (see the docstring)")
-    stats = reference_stats(ref)
+    stats = reference_stats(ref, grid)
     for r in grid + ref:
         st = stats[r["friction"]]
         for q in QUANTITIES:
@@ -169,6 +214,16 @@ def main(argv=None):
         for r in sorted(grid, key=lambda r: (r["friction"], r["integrator"], -r["stiffness"], -r["dt_fraction"])):
             w.writerow(r)
 
+    table = settings_table(grid, stats)
+    tfields = ["friction", "integrator", "stiffness", "dt_fraction", "seeds", "steps_per_t",
+               "speedup_vs_dt_1_50", "bias_final_height", "bias_final_height_se", "bias_final_spread",
+               "bias_final_spread_se", "bias_kinetic_peak_time", "bias_kinetic_peak_time_se",
+               "significant", "max_overlap", "balance_error_max", "arrested"]
+    with open(out / "speed_accuracy_settings.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=tfields, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(table)
+
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -176,31 +231,33 @@ def main(argv=None):
     styles = {("verlet", 6.91e5): ("o", "C0"), ("verlet", 1.0e5): ("s", "C1"),
               ("verlet", 1.0e4): ("^", "C2"), ("euler", 6.91e5): ("D", "C3")}
     for ax, mu in zip(axes[0], sorted(stats)):
-        sel = [r for r in grid if r["friction"] == mu]
+        sel = [r for r in table if r["friction"] == mu]
+        n_disks = next((r["n_particles"] for r in grid if r["friction"] == mu), 0)
         for (integ, k), (mk, col) in styles.items():
             line = sorted([r for r in sel if r["integrator"] == integ and r["stiffness"] == k],
                           key=lambda r: r["steps_per_t"])
             if not line:
                 continue
-            x = [r["particle_steps_per_t"] for r in line]
-            y = [max(r["error"], 1e-4) for r in line]
-            ax.plot(x, y, mk + "-", color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+            x = [n_disks * r["steps_per_t"] for r in line]
+            y = [max(r["bias"], 1e-4) for r in line]
+            ax.plot(x, y, "-", color=col, lw=0.8)
             for r, xi, yi in zip(line, x, y):
-                ax.annotate(f"1/{1 / r['dt_fraction']:.0f}", (xi, yi), fontsize=6,
-                            xytext=(3, 3), textcoords="offset points")
-        pts = [(r["particle_steps_per_t"], max(r["error"], 1e-4)) for r in sel]
+                ax.plot([xi], [yi], mk, color=col, mfc=col if r["seeds"] >= 3 else "none")
+                ax.annotate(f"1/{1 / r['dt_fraction']:.0f}" + (f" ({r['seeds']})" if r["seeds"] > 1 else ""),
+                            (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
+            ax.plot([], [], mk, color=col, mfc="none", label=f"{integ}, kL* = {k:.3g}")
+        pts = [(n_disks * r["steps_per_t"], max(r["bias"], 1e-4)) for r in sel]
         front = sorted(pareto(pts), key=lambda k: pts[k][0])
         ax.plot([pts[k][0] for k in front], [pts[k][1] for k in front], "k:", lw=1, label="Pareto front")
-        refs = [r for r in ref if r["friction"] == mu]
-        ax.plot([r["particle_steps_per_t"] for r in refs], [max(r["error"], 1e-4) for r in refs],
-                "k*", ms=7, label="reference seeds (t_c/100)")
-        floor = max(stats[mu]["final_height"][1], stats[mu]["final_spread"][1])
-        ax.axhspan(1e-4, floor, color="0.88", zorder=0, label=f"seed noise of the reference ({floor:.1%})")
+        one = max(stats[mu]["final_height"][1], stats[mu]["final_spread"][1]) * np.sqrt(1 + 1 / stats[mu]["n"])
+        three = one * np.sqrt((1 / 3 + 1 / stats[mu]["n"]) / (1 + 1 / stats[mu]["n"]))
+        ax.axhspan(1e-4, 2 * one, color="0.92", zorder=0, label=f"2 std of seed noise, one run ({2 * one:.1%})")
+        ax.axhspan(1e-4, 2 * three, color="0.8", zorder=0, label=f"... mean of 3 seeds ({2 * three:.1%})")
         ax.axhline(EXPLORATION_ERROR, color="0.5", ls="--", lw=0.8)
         ax.set(xscale="log", yscale="log", xlabel="cost: particle-steps per t* (N / dt)",
-               ylabel="max relative error of H_f/R0, R_f/R0",
-               title=f"N = {sel[0]['n_particles'] if sel else 0}, a = 3, mu = {mu:g} (labels: dt/t_c)")
-        ax.legend(fontsize=6.5, loc="upper right")
+               ylabel="|mean - reference mean| / reference, worst of H_f/R0, R_f/R0",
+               title=f"N = {n_disks}, a = 3, mu = {mu:g} (labels: dt/t_c (seeds); filled: 3 seeds)")
+        ax.legend(fontsize=6, loc="lower left")
     def by_dt():
         """(marker, colour, label, members sorted by dt) per integrator and stiffness."""
         for (integ, k), (mk, col) in styles.items():
@@ -233,20 +290,26 @@ def main(argv=None):
     for mu in sorted(stats):
         s = stats[mu]
         print(f"reference mu = {mu:g} ({s['n']} seeds): " + ", ".join(
-            f"{q} {s[q][0]:.3f} (seed std {s[q][1]:.1%})" for q in QUANTITIES))
+            f"{q} {s[q][0]:.3f} (pooled seed std {s[q][1]:.1%}, {s['dof']} dof)" for q in QUANTITIES))
     print(f"{'member':44s} {'steps/t*':>9s} {'wall s':>7s} {'H_f err':>8s} {'R_f err':>8s} "
           f"{'t_pk err':>8s} {'balance':>8s} {'ovl/d':>8s}")
     for r in sorted(grid, key=lambda r: (r["friction"], r["integrator"], -r["stiffness"], -r["dt_fraction"])):
         print(f"mu{r['friction']:g} {label(setting(r)):39s} {r['steps_per_t']:9.0f} {r['wall_seconds']:7.1f} "
               f"{r['error_final_height']:8.1%} {r['error_final_spread']:8.1%} "
               f"{r['error_kinetic_peak_time']:8.1%} {r['balance_error_max']:8.1e} {r['max_overlap']:8.2e}")
-    for name, s in recommend(grid, stats).items():
-        rs = [r for r in grid if setting(r) == s]
-        print(f"{name}: {label(s)}: {rs[0]['speedup_vs_dt_1_50']:.2f}x fewer steps per t* than "
-              f"Verlet at t_c/50 and the paper's stiffness (wall time "
-              + ", ".join(f"{r['wall_speedup_vs_dt_1_50']:.2f}x at mu = {r['friction']:g}" for r in rs)
-              + "); errors " + ", ".join(f"{r['error']:.1%} at mu = {r['friction']:g}" for r in rs))
-    print(f"wrote {out / 'speed_accuracy.png'} and {out / 'speed_accuracy.csv'}")
+    print(f"\n{'setting':44s} {'seeds':>5s} {'speed-up':>8s} {'H_f bias':>15s} {'R_f bias':>15s} {'ovl/d':>8s}")
+    for r in table:
+        print(f"mu{r['friction']:g} {label(setting(r)):39s} {r['seeds']:5d} {r['speedup_vs_dt_1_50']:8.2f} "
+              f"{r['bias_final_height']:+7.1%} ± {r['bias_final_height_se']:4.1%} "
+              f"{r['bias_final_spread']:+7.1%} ± {r['bias_final_spread_se']:4.1%} {r['max_overlap']:8.2e}"
+              + ("  (beyond 2 std)" if r["significant"] else ""))
+    for name, s in recommend(table).items():
+        rs = [r for r in table if setting(r) == s]
+        print(f"{name}: {label(s)}: {rs[0]['speedup_vs_dt_1_50']:.2f}x fewer steps per t* than Verlet "
+              f"at t_c/50 with the paper's stiffness; bias " + ", ".join(
+                  f"H_f {r['bias_final_height']:+.1%}, R_f {r['bias_final_spread']:+.1%} at mu = {r['friction']:g}"
+                  for r in rs))
+    print(f"wrote {out / 'speed_accuracy.png'}, {out / 'speed_accuracy.csv'} and {out / 'speed_accuracy_settings.csv'}")
 
 
 if __name__ == "__main__":
