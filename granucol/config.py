@@ -79,7 +79,7 @@ class Material:
 
 @dataclass(frozen=True)
 class Contact:
-    stiffness: float = _key(6.91e5, "m g / d", "loading stiffness kL* = kL d/(m g), m the mass of a disk of diameter d", _positive)
+    stiffness: float = _key(1.0e5, "m g / d", "loading stiffness kL* = kL d/(m g), m the mass of a disk of diameter d (default: README 'Speed and accuracy', publication row; the paper's is 6.91e5)", _positive)
     tangential_stiffness_ratio: float = _key(2.0 / 7.0, "-", "tangential spring kT = ratio * kL", _positive)
     unloading_stiffness: Optional[float] = _key(None, "m g / d", "unloading stiffness kU* given directly (the paper's printed 7.99e5); overrides restitution", _optional_positive)
 
@@ -108,7 +108,7 @@ class Run:
     seed: int = _key(1, "-", "random seed (placement, sizes); same seed and config give bit-identical results", _non_negative)
     output: str = _key("run.h5", "path", "collapse run file (relative to the config file); the settled column goes to <stem>_prepared.h5")
     integrator: str = _key("verlet", "-", "time integrator: 'verlet' (velocity Verlet, second order) or 'euler' (symplectic Euler: the same positions, velocities and energies first order)", _integrator)
-    dt_fraction: float = _key(1.0 / 30.0, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall)", _dt_fraction)
+    dt_fraction: float = _key(0.1, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall); default: the publication row of README 'Speed and accuracy'", _dt_fraction)
     max_time: float = _key(300.0, "t*", "longest collapse time; runs stop earlier at arrest", _positive)
     output_interval: float = _key(1.0, "t*", "trajectory and energy frame interval", _positive)
     neighbor_skin: float = _key(0.3, "d", "Verlet skin of the neighbour list", _positive)
@@ -164,8 +164,10 @@ class Config:
 
 
 MAX_STEPS = 2.0 ** 31   # most time steps one stage may need
-# The measured accuracy range (docs/speed_accuracy.md): beyond these, config_warnings warns.
-ACCURATE_DT_FRACTION = 0.05
+# The measured accuracy range (docs/speed_accuracy.md): deposits within the seed noise at
+# dt = t_c/10 with kL* = 1e5 or 6.91e5; R_f 6-9 % long at t_c/5; kL* = 1e4 leaves overlaps of
+# 4 % of d and R_f up to 20 % long. Beyond these, config_warnings warns.
+ACCURATE_DT_FRACTION = 0.1
 ACCURATE_STIFFNESS = 1.0e5
 MAX_PACKING = math.pi / (2.0 * math.sqrt(3.0))   # densest packing of equal disks
 

@@ -255,8 +255,8 @@ def main(argv=None):
         ax.axhspan(1e-4, 2 * three, color="0.8", zorder=0, label=f"... mean of 3 seeds ({2 * three:.1%})")
         ax.axhline(EXPLORATION_ERROR, color="0.5", ls="--", lw=0.8)
         ax.set(xscale="log", yscale="log", xlabel="cost: particle-steps per t* (N / dt)",
-               ylabel="|mean - reference mean| / reference, worst of H_f/R0, R_f/R0",
-               title=f"N = {n_disks}, a = 3, mu = {mu:g} (labels: dt/t_c (seeds); filled: 3 seeds)")
+               ylabel="deposit bias (worst of H_f/R0, R_f/R0)", ylim=(1e-3, 0.5),
+               title=f"N = {n_disks}, a = 3, mu = {mu:g}: labels dt/t_c (seeds)", )
         ax.legend(fontsize=6, loc="lower left")
     def by_dt():
         """(marker, colour, label, members sorted by dt) per integrator and stiffness."""
@@ -278,11 +278,11 @@ def main(argv=None):
     for mk, col, name, line in by_dt():
         ax.plot([r["dt_fraction"] for r in line], [r["balance_error_max"] for r in line], mk,
                 color=col, mfc="none", label=name)
-        ax.plot([r["dt_fraction"] for r in line], [r["error_kinetic_peak_time"] for r in line],
+        ax.plot([r["dt_fraction"] for r in line], [max(r["error_kinetic_peak_time"], 1e-4) for r in line],
                 mk, color=col, alpha=0.35)
     ax.set(xscale="log", yscale="log", xlabel="dt / t_c",
-           ylabel="largest energy-balance error / E0",
-           title="Energy balance (open) and KE-peak time error (faint)")
+           ylabel="energy-balance error / E0; KE-peak time error",
+           title="Energy balance (open), KE-peak time error (faint)")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "speed_accuracy.png", dpi=100)

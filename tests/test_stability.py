@@ -57,7 +57,7 @@ def test_unknown_integrator_is_refused():
 
 def test_warnings_outside_the_accuracy_range():
     assert config_warnings(build_config(_cfg())) == []
-    (warning,) = config_warnings(build_config(_cfg(dt_fraction=0.1)))
-    assert "run.dt_fraction = 0.1 is above" in warning
+    (warning,) = config_warnings(build_config(_cfg(dt_fraction=0.2)))
+    assert "run.dt_fraction = 0.2 is above 0.1" in warning
     soft = build_config({"contact": {"stiffness": 1e4}, "column": {"n_particles": 100}})
     assert any("contact.stiffness = 10000 is below" in w for w in config_warnings(soft))
