@@ -483,15 +483,20 @@ def collect(sw: Sweep) -> tuple:
 
 def analyse(rows: list) -> dict:
     """Per friction: the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top
-    criterion, and a power law of the runout above a_crit."""
+    criterion, and a power law of the runout above a_crit, over the members that arrested (a
+    member that did not has no deposit to measure: in this model a column of a few layers can
+    break up entirely into disks rolling away); those are listed as not_arrested."""
     from . import fit
     out = {}
     for mu in sorted({r["friction"] for r in rows}):
-        sel = [r for r in rows if r["friction"] == mu]
+        every = [r for r in rows if r["friction"] == mu]
+        sel = [r for r in every if r["arrested"]]
         a = [r["aspect_ratio"] for r in sel]
         f = fit.fit_piecewise(a, [r["final_height"] for r in sel])
         ac = f["a_crit"] if f["a_crit"] is not None else 0.0
-        out[_fmt(mu)] = {"friction": mu, "members": len(sel), "height_fit": f,
+        out[_fmt(mu)] = {"friction": mu, "members": len(sel),
+                         "not_arrested": [r["name"] for r in every if not r["arrested"]],
+                         "height_fit": f,
                          "flat_top": fit.direct_a_crit(a, [r["flat_top"] for r in sel]),
                          "runout_fit": fit.power_law(a, [r["runout"] for r in sel], ac)}
     return out
@@ -517,8 +522,9 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
            "flat_top_tolerance_d": FLAT_TOP_TOLERANCE, "figures": []}
     if figures and rows:
         from .plotting import figure_height, figure_spread
-        doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height")]
-        doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread")]
+        shown = [r for r in rows if r["arrested"]]   # the others have no deposit (see analyse)
+        doc["figures"] = [str(p) for p in figure_height(shown, fits, sw.output / "fig3_height")]
+        doc["figures"] += [str(p) for p in figure_spread(shown, fits, sw.output / "fig4_spread")]
     (sw.output / "results.json").write_text(json.dumps(doc, indent=1, default=str))
     return doc
 
@@ -538,7 +544,8 @@ def format_summary(doc: dict) -> str:
         ft = f["flat_top"]
         lines.append(f"  mu = {key}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}, "
                      f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
-                     f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}")
+                     f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}"
+                     + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
     failed = [m for m in doc["unfinished"] if m["why"] != "not run yet"]
     for m in failed:
         lines.append(f"  failed: {m['name']} ({m['why']})")
