@@ -292,10 +292,16 @@ def _save(fig, base: Path) -> list:
 
 
 def _points(ax, rows, key):
+    """The members, by friction; those that did not arrest (no deposit, left out of the fits)
+    as grey crosses where their measure is positive."""
     for k, mu in enumerate(sorted({r["friction"] for r in rows})):
-        sel = [r for r in rows if r["friction"] == mu]
+        sel = [r for r in rows if r["friction"] == mu and r["arrested"]]
         ax.plot([r["aspect_ratio"] for r in sel], [r[key] for r in sel], ms=5,
                 label=f"granucol, μ = {mu:g}", **_style(mu, k))
+    lost = [r for r in rows if not r["arrested"] and r[key] > 0]
+    if lost:
+        ax.plot([r["aspect_ratio"] for r in lost], [r[key] for r in lost], "x", color="0.6", ms=5,
+                label="not arrested (no deposit)")
 
 
 def figure_height(rows, fits, base) -> list:

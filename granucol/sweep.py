@@ -522,9 +522,8 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
            "flat_top_tolerance_d": FLAT_TOP_TOLERANCE, "figures": []}
     if figures and rows:
         from .plotting import figure_height, figure_spread
-        shown = [r for r in rows if r["arrested"]]   # the others have no deposit (see analyse)
-        doc["figures"] = [str(p) for p in figure_height(shown, fits, sw.output / "fig3_height")]
-        doc["figures"] += [str(p) for p in figure_spread(shown, fits, sw.output / "fig4_spread")]
+        doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height")]
+        doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread")]
     (sw.output / "results.json").write_text(json.dumps(doc, indent=1, default=str))
     return doc
 
