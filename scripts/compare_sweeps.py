@@ -3,9 +3,11 @@
 yardstick (issue 4: the restitution and stiffness checks the paper did not show).
 
 For every member of the sub-sweep it finds the main-sweep members of the same friction and
-target aspect ratio (all seeds), and prints their mean and standard deviation of H_f/R0 and
-(R_f - R0)/R0, the sub-sweep's value, and the difference in units of that standard
-deviation. Markdown, for docs/reproduction.md.
+target aspect ratio (all seeds), and prints their mean of H_f/R0 and R_f/R0, the
+sub-sweep's value, and the difference in units of the seed-to-seed standard deviation. That
+deviation is pooled over all aspect ratios of the friction (relative deviations from each
+a's mean; a few seeds per a give no usable deviation on their own). Markdown, for
+docs/reproduction.md.
 
     python scripts/compare_sweeps.py docs/reproduction/results.csv docs/reproduction/restitution/results.csv
 """
@@ -16,7 +18,7 @@ import csv
 
 import numpy as np
 
-QUANTITIES = (("final_height", "H_f/R0"), ("runout", "(R_f − R0)/R0"))
+QUANTITIES = (("final_height", "H_f/R0"), ("final_spread", "R_f/R0"))   # R_f/R0 >= 1: relative deviations stay meaningful at small a
 
 
 def read(path) -> list[dict]:
@@ -30,7 +32,19 @@ def main(argv=None):
     ap.add_argument("sub", help="results.csv of the sub-sweep")
     ap.add_argument("--label", default="restitution", help="the sub-sweep's varied column")
     args = ap.parse_args(argv)
-    main_rows, sub_rows = read(args.main), read(args.sub)
+    main_rows = [r for r in read(args.main) if r["arrested"] == "True"]
+    sub_rows = read(args.sub)
+    pooled = {}
+    for mu in {r["friction"] for r in main_rows}:
+        for key, _ in QUANTITIES:
+            ss, dof = 0.0, 0
+            for a in {r["aspect_ratio_target"] for r in main_rows if r["friction"] == mu}:
+                v = np.array([float(r[key]) for r in main_rows
+                              if r["friction"] == mu and r["aspect_ratio_target"] == a])
+                if v.size > 1 and abs(v.mean()) > 0:
+                    ss += float(np.sum((v / v.mean() - 1.0) ** 2))
+                    dof += v.size - 1
+            pooled[mu, key] = (np.sqrt(ss / dof), dof) if dof else (np.nan, 0)
     print(f"| μ | a | {args.label} | " + " | ".join(
         f"{name}: main (mean ± std, n) | {name}: sub | Δ/std" for _, name in QUANTITIES) + " |")
     print("|---|---|---|" + "---|---|---|" * len(QUANTITIES))
@@ -43,15 +57,19 @@ def main(argv=None):
         for key, _ in QUANTITIES:
             ref = np.array([float(m[key]) for m in same])
             value = float(r[key])
-            if ref.size >= 2:
-                std = float(np.std(ref, ddof=1))
-                z = (value - ref.mean()) / std if std > 0 else float("nan")
+            rel, dof = pooled.get((r["friction"], key), (np.nan, 0))
+            if ref.size and dof:
+                std = rel * abs(ref.mean())
+                z = (value - ref.mean()) / std
                 ratios.append(abs(z))
                 cells += [f"{ref.mean():.3f} ± {std:.3f} ({ref.size})", f"{value:.3f}", f"{z:+.1f}"]
             else:
                 cells += ["—", f"{value:.3f}", "—"]
         print(f"| {float(r['friction']):g} | {float(r['aspect_ratio_target']):g} | "
               f"{float(r[args.label]):.3g} | " + " | ".join(cells) + " |")
+    for (mu, key), (rel, dof) in sorted(pooled.items()):
+        print(f"\npooled seed std of {key} at μ = {mu}: {rel:.1%} of the mean ({dof} dof)", end="")
+    print()
     if ratios:
         print(f"\n|Δ|/std: median {np.median(ratios):.1f}, largest {max(ratios):.1f}, "
               f"{sum(z > 2 for z in ratios)} of {len(ratios)} above 2")
