@@ -10,10 +10,10 @@ kick v += F/m h_close.
   v(n+1) dt; first order in the velocities it reports. Its positions are those of Verlet
   (the same map, the velocity sampled half a step later), so the two differ only in the
   velocities and energies they report and in round-off.
- ``advance`` runs steps until it has done n_steps or a disk
-has moved more than half the skin since the last rebuild; in the second case it returns
-after the drift, and the caller rebuilds the list and completes the step with
-``compute_forces(..., dt, KICK)``.
+
+``advance`` runs steps until it has done n_steps or a disk has moved more than half the skin
+since the last rebuild; in the second case it returns after the drift, and the caller
+rebuilds the list and completes the step with ``compute_forces(..., dt, KICK)``.
 """
 from numba import njit, prange
 

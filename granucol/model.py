@@ -65,9 +65,9 @@ def collision_time(m_eff: float, kappa_loading: float, kappa_unloading: float) -
 # largest stable dt * omega_fast, omega_fast = sqrt(max(kU, 3 kT) / m) the fastest contact
 # vibration of a disk of mass m on a wall (3 kT/m: a tangential spring acts on translation
 # and rotation, 1/m + r^2/I = 3/m). The same for both integrators (they share one map).
-# "dissipative": settled columns (600 disks, mu = 0.57; 2000 disks, mu = 0.3 and 0.57; eps = 0.75)
-# with their walls removed,
-# stable at dt = 0.40 t_c (dt omega = 1.47) for 30 t*, blown up at once at 0.42 t_c (1.54);
+# "dissipative": settled columns (600 disks, mu = 0.57; 2000 disks, mu = 0.3 and 0.57;
+# eps = 0.75) with their walls removed, stable at dt = 0.40 t_c (dt omega = 1.47) for 30 t*,
+# blown up at once at 0.42 t_c (1.54);
 # "elastic": the frictionless elastic gas and pile of verify.elastic_gas (eps = 1), energy
 # error bounded at dt = 0.15 t_c (dt omega = 0.47), growing without bound from 0.2 t_c (0.63).
 STABLE_OMEGA_DT = {"dissipative": 1.47, "elastic": 0.47}

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
-
 from .errors import BlowUp
 from .model import ModelParameters
 from .simulation import Simulation, State
@@ -53,14 +51,3 @@ def column_blows_up(state: State, params: ModelParameters, dt_fraction: float,
         return str(exc)
     return ""
 
-
-def scan(values, fails) -> tuple[float, float]:
-    """(largest value that passed below the first failure, first failure) over sorted values;
-    fails(v) -> bool. nan when no value passed / none failed."""
-    passed, failed = np.nan, np.nan
-    for v in sorted(values):
-        if fails(v):
-            failed = v
-            break
-        passed = v
-    return passed, failed
