@@ -148,13 +148,14 @@ def test_invalid_member_stops_before_anything(tmp_path):
 
 def test_paper_sweep_files_validate():
     full = sweep.load_sweep(CONFIGS / "sweep.toml")
-    assert len(full.members) == 3 * 2 * 14
+    assert len(full.members) == 3 * 2 * 15
     assert full.members[0].name == "seed1_mu0.3_a0.2"
     quick = sweep.load_sweep(CONFIGS / "sweep.toml", quick=True)
     assert len(quick.members) == 8 and quick.output.name == "zenit2005_quick"
     assert "n_particles = 400" in quick.members[0].text and "half_width" not in quick.members[0].text
     eps = sweep.load_sweep(CONFIGS / "sweep_restitution.toml")
     assert sorted({m.values["material.restitution"] for m in eps.members}) == [0.5, 0.95]   # 0.75: the main sweep
+    assert sorted({m.values["column.aspect_ratio"] for m in eps.members}) == [0.5, 3.0, 8.0, 10.0]
     ku = sweep.load_sweep(CONFIGS / "sweep_stiffness.toml")
     assert all("unloading_stiffness = 799000.0" in m.text for m in ku.members)
     assert len(sweep.load_sweep(CONFIGS / "sweep_n600.toml").members) == 40
