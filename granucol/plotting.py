@@ -293,11 +293,18 @@ def _save(fig, base: Path) -> list:
 
 def _points(ax, rows, key):
     """The members, by friction; those that did not arrest (no deposit, left out of the fits)
-    as grey crosses where their measure is positive."""
+    as grey crosses where their measure is positive. Arrested members whose measure is not
+    positive (a deposit narrower than the column: negative runout), which a log axis cannot
+    show, as triangles on the bottom edge."""
     for k, mu in enumerate(sorted({r["friction"] for r in rows})):
-        sel = [r for r in rows if r["friction"] == mu and r["arrested"]]
+        sel = [r for r in rows if r["friction"] == mu and r["arrested"] and r[key] > 0]
         ax.plot([r["aspect_ratio"] for r in sel], [r[key] for r in sel], ms=5,
                 label=f"granucol, μ = {mu:g}", **_style(mu, k))
+    below = [r for r in rows if r["arrested"] and not r[key] > 0]
+    if below:
+        ax.plot([r["aspect_ratio"] for r in below], [0.03] * len(below), "v", color="0.3", ms=5,
+                transform=ax.get_xaxis_transform(), clip_on=False,
+                label=f"{len(below)} at or below zero (on the axis)")
     lost = [r for r in rows if not r["arrested"] and r[key] > 0]
     if lost:
         ax.plot([r["aspect_ratio"] for r in lost], [r[key] for r in lost], "x", color="0.6", ms=5,

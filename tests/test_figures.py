@@ -107,3 +107,23 @@ def test_movie_mp4_with_ffmpeg(tiny_run, tmp_path, capsys):
 def test_movie_rejects_unknown_suffix(tiny_run, tmp_path, capsys):
     assert main(["movie", str(tiny_run / "tiny.h5"), str(tmp_path / "m.txt")]) == 2
     assert "unknown movie format" in capsys.readouterr().err
+
+
+def test_sweep_figure_shows_members_a_log_axis_cannot(monkeypatch, tmp_path):
+    """Figure 4 of a sweep: an arrested member with a negative runout is drawn on the axis
+    (and counted in the legend), one that did not arrest is a cross, the rest are points."""
+    rows = [dict(friction=0.3, aspect_ratio=a, arrested=True, runout=r, final_height=0.5)
+            for a, r in ((0.3, -0.2), (1.0, 1.5), (3.0, 6.0))]
+    rows.append(dict(friction=0.3, aspect_ratio=0.5, arrested=False, runout=0.4, final_height=0.4))
+    drawn = {}
+
+    def keep(fig, base):
+        drawn["lines"] = {ln.get_label(): ln.get_xydata().tolist() for ln in fig.axes[0].get_lines()}
+        return []
+
+    monkeypatch.setattr(plotting, "_save", keep)
+    plotting.figure_spread(rows, {}, tmp_path / "fig4")
+    lines = drawn["lines"]
+    assert lines["granucol, μ = 0.3"] == [[1.0, 1.5], [3.0, 6.0]]
+    assert [xy[0] for xy in lines["1 at or below zero (on the axis)"]] == [0.3]
+    assert lines["not arrested (no deposit)"] == [[0.5, 0.4]]
