@@ -7,14 +7,15 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 sweeps=(configs/zenit2005/sweep_n600.toml configs/zenit2005/sweep.toml
-        configs/zenit2005/sweep_restitution.toml configs/zenit2005/sweep_stiffness.toml)
+        configs/zenit2005/sweep_restitution.toml configs/zenit2005/sweep_stiffness.toml
+        configs/zenit2005/sweep_wide.toml)
 if [[ "${1:-}" == "--results" ]]; then
     for s in "${sweeps[@]}"; do granucol sweep "$s" --results-only; done
     granucol sweep configs/zenit2005/sweep.toml --quick --results-only
     granucol sweep configs/zenit2005/sweep_restitution.toml --quick --results-only
     # what docs/reproduction.md reports: the paper's sweep in docs/reproduction/, each other
     # sweep that has results in a folder of its own
-    for d in zenit2005 zenit2005_n600 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_quick zenit2005_restitution_quick; do
+    for d in zenit2005 zenit2005_n600 zenit2005_restitution zenit2005_kU7.99e5 zenit2005_R36 zenit2005_quick zenit2005_restitution_quick; do
         src=sweep_runs/$d
         [[ -f $src/results.csv && $(wc -l < "$src"/results.csv) -gt 1 ]] || continue
         dst=docs/reproduction; [[ $d == zenit2005 ]] || dst=docs/reproduction/${d#zenit2005_}

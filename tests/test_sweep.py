@@ -160,7 +160,7 @@ def test_paper_sweep_files_validate():
     assert all("unloading_stiffness = 799000.0" in m.text for m in ku.members)
     assert len(sweep.load_sweep(CONFIGS / "sweep_n600.toml").members) == 40
     wide = sweep.load_sweep(CONFIGS / "sweep_wide.toml")
-    assert len(wide.members) == 28 and all("half_width = 36.0" in m.text for m in wide.members)
+    assert len(wide.members) == 36 and all("half_width = 36.0" in m.text for m in wide.members)
 
 
 def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
