@@ -6,9 +6,9 @@ exponent and one a_crit per friction. This prints, over the arrested members of 
 (every seed), in Markdown for docs/reproduction.md:
 - the exponent b of H_f/R0 ~ a^b fitted separately over each range of target aspect ratios
   (least squares in log-log, with the standard error of the slope): does one power law hold?
-- a_crit and b from the sweep's piecewise fit over members up to a largest a, and from the
-  piecewise fit with a free level below a_crit (H_f = k H0 there, k fitted, instead of
-  k = 1), each with a bootstrap standard deviation over members.
+- a_crit and b from the sweep's piecewise fit (k = 1 below) and from the piecewise fit with a
+  free level below a_crit (H_f = k H0 there, k fitted), over all members and over those up
+  to a largest a (--a-max), each with a bootstrap standard deviation over members.
 
     python scripts/height_exponents.py docs/reproduction/results.csv --ranges 0.4-3,3-15,5-15
 """
@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-
 import math
 import os
 import sys
@@ -31,7 +30,7 @@ def fit_slope(a: np.ndarray, h: np.ndarray) -> tuple:
     """Slope b and its standard error of log h = log c + b log a; a, h: shape (n,), n >= 3."""
     x, y = np.log(a), np.log(h)
     design = np.vstack([np.ones_like(x), x]).T
-    coef, res, _, _ = np.linalg.lstsq(design, y, rcond=None)
+    coef, _, _, _ = np.linalg.lstsq(design, y, rcond=None)
     resid = y - design @ coef
     sigma2 = resid @ resid / (len(x) - 2)
     cov = sigma2 * np.linalg.inv(design.T @ design)
@@ -100,19 +99,18 @@ def main(argv=None):
         mine = [r for r in rows if r["friction"] == mu]
         for a_max in (math.inf, args.a_max):
             sel = [r for r in mine if float(r["aspect_ratio_target"]) <= a_max]
+            if a_max != math.inf and len(sel) == len(mine):
+                continue
             a = np.array([float(r["aspect_ratio"]) for r in sel])
             h = np.array([float(r["final_height"]) for r in sel])
-            f = fit.fit_piecewise(a, h)
             upto = "all a" if a_max == math.inf else f"a ≤ {a_max:g}"
+            f = fit.fit_piecewise(a, h)
             print(f"| {mu} | H_f = H0 below ({upto}) | {len(sel)} | {f['a_crit']:.2f} ± {f['a_crit_std']:.2f} | "
                   f"{f['b']:.2f} ± {f['b_std']:.2f} | 1 (fixed) |")
-        a = np.array([float(r["aspect_ratio"]) for r in mine])
-        h = np.array([float(r["final_height"]) for r in mine])
-        ac, k, b = fit_free_level(a, h)
-        sd = bootstrap_free_level(a, h)
-        print(f"| {mu} | H_f = k H0 below (all a) | {len(mine)} | {ac:.2f} ± {sd[0]:.2f} | {b:.2f} ± {sd[2]:.2f} | "
-              f"{k:.2f} ± {sd[1]:.2f} |")
-
+            ac, k, b = fit_free_level(a, h)
+            sd = bootstrap_free_level(a, h)
+            print(f"| {mu} | H_f = k H0 below ({upto}) | {len(sel)} | {ac:.2f} ± {sd[0]:.2f} | {b:.2f} ± {sd[2]:.2f} | "
+                  f"{k:.2f} ± {sd[1]:.2f} |")
 
 if __name__ == "__main__":
     main()
