@@ -28,13 +28,9 @@ from granucol import fit   # noqa: E402
 
 def fit_slope(a: np.ndarray, h: np.ndarray) -> tuple:
     """Slope b and its standard error of log h = log c + b log a; a, h: shape (n,), n >= 3."""
-    x, y = np.log(a), np.log(h)
-    design = np.vstack([np.ones_like(x), x]).T
-    coef, _, _, _ = np.linalg.lstsq(design, y, rcond=None)
-    resid = y - design @ coef
-    sigma2 = resid @ resid / (len(x) - 2)
-    cov = sigma2 * np.linalg.inv(design.T @ design)
-    return float(coef[1]), float(np.sqrt(cov[1, 1]))
+    coef, cov = np.polyfit(np.log(a), np.log(h), 1, cov="unscaled")
+    resid = np.log(h) - np.polyval(coef, np.log(a))
+    return float(coef[0]), float(np.sqrt(cov[0, 0] * (resid @ resid) / (len(a) - 2)))
 
 
 def fit_free_level(a: np.ndarray, h: np.ndarray) -> tuple:

@@ -21,6 +21,7 @@ if [[ "${1:-}" == "--results" ]]; then
         dst=docs/reproduction; [[ $d == zenit2005 ]] || dst=docs/reproduction/${d#zenit2005_}
         mkdir -p "$dst"
         cp "$src"/results.csv "$src"/results.json "$dst"/
+        sed -i "s#$PWD/##g" "$dst"/results.json   # member paths relative to the repository
         cp "$src"/fig3_height.png "$src"/fig3_height.pdf "$src"/fig4_spread.png "$src"/fig4_spread.pdf "$dst"/ 2>/dev/null || true
     done
     exit 0
