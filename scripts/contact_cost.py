@@ -54,7 +54,8 @@ def rate(tree: Path, threads: int, steps: int) -> float:
     clock = "time.process_time" if threads == 1 else "time.perf_counter"
     out = subprocess.run([sys.executable, "-c", CHILD.format(threads=threads, steps=steps,
                                                              scene=str(SCENE), clock=clock)],
-                         env=env, capture_output=True, text=True, check=True)
+                         env=env, capture_output=True, text=True, check=True,
+                         cwd=str(tree))   # `python -c` puts its working folder first on sys.path
     return float(out.stdout.strip().splitlines()[-1])
 
 

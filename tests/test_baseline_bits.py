@@ -64,6 +64,9 @@ def run_hashes(case: str, package_root: Path, keys: dict, work: Path) -> dict:
     (work / "case.toml").write_text(CASES[case].format(**keys))
     env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(package_root),
                NUMBA_CACHE_DIR=str(package_root / ".numba_cache"))
+    where = subprocess.run([sys.executable, "-c", "import granucol; print(granucol.__file__)"],
+                           cwd=work, env=env, capture_output=True, text=True, check=True)
+    assert Path(where.stdout.strip()).is_relative_to(package_root), where.stdout   # not another copy
     out = subprocess.run([sys.executable, "-m", "granucol.cli", "collapse", "case.toml", "-q"],
                          cwd=work, env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr

@@ -72,7 +72,8 @@ def base_column(n: int, quiet=False, floor: str = "flat") -> State:
         if floor != "flat":
             text += f"[floor]\nkind = \"{floor}\"\n"
         cfg = config_from_text(text, str(cache / f"column_N{n}{tag}.toml"))
-        prepare(cfg, quiet=quiet)
+        # resume: a bench killed while preparing its column continues it next time
+        prepare(cfg, quiet=quiet, resume=True)
     with RunFile(prepared) as run:
         return run.state()
 
