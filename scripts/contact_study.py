@@ -25,7 +25,9 @@ named, not fitted.
 
     python scripts/contact_study.py \
         configs/zenit2005/sweep_fast.toml=PATH configs/contact_properties/rolling.toml ...
-(``FILE=DIR``: the sweep's output folder is DIR instead of the one its file names.)
+(``FILE=DIR``: the sweep's output folder is DIR instead of the one its file names.) Members
+whose run files are gone come from the committed tables of an earlier run, ``--previous
+docs/contact_properties``; a member finished in a sweep folder replaces its row there.
 """
 from __future__ import annotations
 
@@ -99,7 +101,7 @@ def load_table(spec: str) -> list:
                 row[k] = v == "True"
             else:
                 try:
-                    row[k] = float(v) if v != "" else None
+                    row[k] = None if v == "" else int(v) if v.lstrip("-").isdigit() else float(v)
                 except ValueError:
                     row[k] = v
         row["arrested"] = bool(row.get("arrested"))
@@ -107,6 +109,29 @@ def load_table(spec: str) -> list:
             row.setdefault(k, v)
         out.append((row, None))
     return out
+
+
+def load_previous(folder: str) -> list:
+    """(row, report) of every member of an earlier run of this script (its results.csv and
+    dissipation.csv in ``folder``): the members whose run files are gone. The report holds only
+    what setting_laws reads of one (the booked losses)."""
+    folder = Path(folder)
+    losses = {}
+    for raw in csv.DictReader(open(folder / "dissipation.csv")):
+        key = (raw["name"],) + tuple(str(raw[k]) for k in VARIED)
+        losses[key] = {k: float(raw[k]) for k in ("dissipated", "dissipated_hysteresis",
+                                                  "dissipated_friction", "dissipated_rolling")}
+    out = []
+    for row, _ in load_table(str(folder / "results.csv")):
+        key = (row["name"],) + tuple(str(row[k]) for k in VARIED)
+        out.append((row, {"energy": losses[key]}))
+    return out
+
+
+def member_key(row: dict) -> tuple:
+    """What tells members apart across sweeps: the name and the varied keys."""
+    return (row["name"], float(row["contact.rolling_friction"]), row["floor.kind"],
+            float(row["column.half_width"]))
 
 
 def width_comparison(members: list) -> list:
@@ -288,14 +313,26 @@ def figures(laws: list, members: list, out: Path):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("sweeps", nargs="+", help="sweep files, FILE or FILE=OUTPUT_DIR")
+    ap.add_argument("sweeps", nargs="*", help="sweep files, FILE or FILE=OUTPUT_DIR")
     ap.add_argument("--table", action="append", default=[], metavar="CSV[:key=value,...]",
                     help="also the rows of a committed results table (e.g. the R0 = 36 d one)")
+    ap.add_argument("--previous", metavar="DIR",
+                    help="also the members of an earlier run of this script (its results.csv and "
+                         "dissipation.csv in DIR, e.g. docs/contact_properties) whose run files "
+                         "are gone; a member found in a sweep folder replaces its row")
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--no-figures", action="store_true")
     args = ap.parse_args(argv)
     out = Path(args.out)
     members = [m for spec in args.sweeps for m in load_members(spec)]
+    if args.previous:
+        fresh = {member_key(r) for r, _ in members}
+        kept = [m for m in load_previous(args.previous) if member_key(m[0]) not in fresh]
+        print(f"{len(kept)} members from {args.previous}, {len(members)} from sweep folders")
+        members = kept + members
+    members.sort(key=lambda m: (float(m[0]["column.half_width"]), m[0]["floor.kind"],
+                                float(m[0]["contact.rolling_friction"]), float(m[0]["friction"]),
+                                float(m[0]["aspect_ratio_target"]), int(m[0]["seed"])))
     tables = [m for spec in args.table for m in load_table(spec)]
     rows = [r for r, _ in members]
     columns = list(sweeps.TABLE_COLUMNS) + list(VARIED)
