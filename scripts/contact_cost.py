@@ -8,7 +8,9 @@ shared machine hits all alike), as ratios:
    commit BASELINE, extracted beside the numba cache), each in its own process on the shared
    5000-disk scene, one thread;
 2. "on": what `granucol bench --n 2000 --rolling-friction 0,0.1 --floor both` measures (the
-   four variants in one process, on the 2000-disk column prepared on either floor).
+   four variants in one process, on the 2000-disk column prepared on either floor), and a fifth:
+   the rolling code at mu_r = CODE_ONLY, the cost of the code alone (mu_r = 0.1 also changes
+   the flow: the contacts it keeps closed cost more than the open pairs of the free flow).
 With one thread the rates are CPU time (time.process_time), which other processes on the
 machine disturb less than wall time.
 
@@ -27,6 +29,10 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE = "dd2f1c8"
+# mu_r so small that the rolling couple (capped at mu_r R* F_n) vanishes against every other
+# torque: the kernels with the rolling code run the trajectory of mu_r = 0, so the difference
+# to mu_r = 0 is what the code costs, without the change of the flow that mu_r = 0.1 brings
+CODE_ONLY = 1e-300
 SCENE = Path(os.environ.get("GRANUCOL_SHARED", ROOT.parent / "shared")) / "scenes" / "lammps_column_N5000.txt"
 CHILD = """
 import json, sys, time
@@ -82,12 +88,15 @@ def main(argv=None):
     sys.path.insert(0, str(ROOT))
     from granucol.checks import bench
     doc = bench.compare_variants(2000, args.threads, args.steps, args.rounds,
-                                 [("flat", 0.0), ("flat", 0.1), ("glued", 0.0), ("glued", 0.1)],
+                                 [("flat", 0.0), ("flat", CODE_ONLY), ("flat", 0.1), ("glued", 0.0),
+                                  ("glued", 0.1)],
                                  clock=time.process_time if args.threads == 1 else time.perf_counter)
     for r in doc["variants"]:
-        print(f"on: floor {r['floor']:5s} mu_r {r['rolling_friction']:<4g} "
+        print(f"on: floor {r['floor']:5s} mu_r {r['rolling_friction']:<6g} "
               f"{r['particle_steps_per_second']:.3g} particle-steps/s, {r['relative_to_first']:.3f} x "
-              f"flat mu_r = 0")
+              f"flat mu_r = 0 (rounds {min(r['relative_all']):.3f}-{max(r['relative_all']):.3f}); "
+              f"{r['contacts_per_disk']:.2f} contacts, {r['pairs_per_disk']:.2f} pairs per disk, "
+              f"{r['rebuilds_per_1000_steps']:.2f} rebuilds per 1000 steps")
     if args.json:
         Path(args.json).write_text(json.dumps({"off_rounds": rounds, "off_ratio": float(np.median(ratio)),
                                                "on": doc}, indent=1))

@@ -251,7 +251,11 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
                "n_glued": int(sim.state.n_glued), "threads": threads, "steps": steps,
                "rounds": rounds, "particle_steps_per_second": float(np.median(rates[:, k])),
                "relative_to_first": float(np.median(rates[:, k] / rates[:, 0])),
-               "relative_all": [float(x) for x in rates[:, k] / rates[:, 0]]}
+               "relative_all": [float(x) for x in rates[:, k] / rates[:, 0]],
+               # the flow each variant ran: contacts with history and candidate pairs, per disk
+               "contacts_per_disk": float(sim.contact_history()[0].size / sim.state.n),
+               "pairs_per_disk": float(sim.n_pairs / sim.state.n),
+               "rebuilds_per_1000_steps": float(1000 * sim.rebuilds / max(sim.state.step, 1))}
         out.append(row)
         if not quiet:
             print(f"[bench] N = {row['n_particles']}, {threads} thread(s), floor {floor}, mu_r "
@@ -262,11 +266,13 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
 
 def format_variants(doc) -> str:
     lines = [f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
-             f"{'ratio':>6s}  (median over rounds, each against the first variant)"]
+             f"{'ratio':>6s} {'contacts':>8s} {'rebuilds':>8s}  (ratio: median over rounds, each "
+             f"against the first variant; per disk; per 1000 steps)"]
     for r in doc["variants"]:
         lines.append(f"{r['n_particles']:7d} {r['threads']:3d} {r['floor']:6s} "
                      f"{r['rolling_friction']:5g} {r['particle_steps_per_second']:17.3g} "
-                     f"{r['relative_to_first']:6.3f}")
+                     f"{r['relative_to_first']:6.3f} {r['contacts_per_disk']:8.2f} "
+                     f"{r['rebuilds_per_1000_steps']:8.2f}")
     m = doc["machine"]
     lines.append(f"machine: {m['cpu']}, {m['cores']} cores, load {m['load_average'][0]:.1f}")
     return "\n".join(lines)
