@@ -113,18 +113,17 @@ def main():
     sim.run(200)
     k, prm, dt = sim.kernels, sim.prm, sim.params.dt
     disks, lists, contacts, books = sim._tuples()
-    radius, mass, inv_mass, inv_inertia, ref_pos = disks[5:]
+    radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     nbr_start, nbr_split, nbr_pair, pi, pj = lists
     side, hw = contacts[6:]
 
     def fresh():
         c = lambda a: a.copy()  # noqa: E731
-        return dict(pos=c(disks[0]), vel=c(disks[1]), omega=c(disks[2]), force=c(disks[3]),
-                    torque=c(disks[4]), hist=[c(a) for a in contacts[:6]],
+        return dict(disks=[c(a) for a in disks[:8]], hist=[c(a) for a in contacts[:6]],
                     rec=[c(a) for a in books[:7]], diss=[c(a) for a in books[7:10]], d2=c(books[10]))
 
-    everything = [e for name, edits in VARIANTS.items() if edits != "ALL" and not name.startswith("no books at all")
-                  and not name.startswith("hot path") and not name.startswith("no kicks") for e in edits]
+    everything = [e for name, edits in VARIANTS.items() if edits != "ALL"
+                  and not name.startswith(("no books at all", "hot path", "no kicks")) for e in edits]
     runs = {}
     for name, edits in VARIANTS.items():
         edits = everything if edits == "ALL" else edits
@@ -132,15 +131,15 @@ def main():
         h_n, h_t, h_r, w_n, w_t, w_r = s["hist"]
 
         def a(s=s, h_n=h_n, h_t=h_t, h_r=h_r):
-            k.pair_forces(s["pos"], s["vel"], s["omega"], radius, inv_mass, pi, pj, h_n, h_t, h_r,
-                          *s["rec"], prm, dt)
+            k.pair_forces(*s["disks"][:5], radius, inv_mass, pi, pj, h_n, h_t, h_r, *s["rec"],
+                          prm, dt)
 
         entries = nbr_pair      # signed: p where i owns the pair, -p - 1 where the partner does
 
         def b(s=s, w_n=w_n, w_t=w_t, w_r=w_r, gather=gather, entries=entries):
-            gather(s["pos"], s["vel"], s["omega"], radius, mass, inv_mass, inv_inertia, nbr_start,
-                   nbr_split, entries, *s["rec"], w_n, w_t, w_r, side, hw, prm, dt, s["force"],
-                   s["torque"], *s["diss"], KICK_DRIFT, ref_pos, s["d2"])
+            gather(*s["disks"][:5], radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
+                   entries, *s["rec"], w_n, w_t, w_r, side, hw, prm, dt, *s["disks"][5:],
+                   *s["diss"], KICK_DRIFT, ref_x, ref_y, s["d2"])
         runs[name] = (a, b)
     for a, b in runs.values():
         for _ in range(50):

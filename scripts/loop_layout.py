@@ -328,7 +328,8 @@ def main(argv=None):
     sim = Simulation(State.at_rest(pos, rad, side_walls=False), p)
     sim.run(200)                       # some history, some motion
     d = sim.slots
-    pos, vel, om, rad, inv_mass = d["pos"], d["vel"], d["omega"], d["radius"], sim.inv_mass
+    pos, vel = np.ascontiguousarray(d["pos"].T), np.ascontiguousarray(d["vel"].T)   # [N, 2]
+    om, rad, inv_mass = d["omega"], d["radius"], sim.inv_mass
     pi, pj = sim._lists[3:]
     n_pairs = pi.size
     kl, ku, kt, mu = p.kappa_loading, p.kappa_unloading, p.kappa_tangential, p.friction

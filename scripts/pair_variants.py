@@ -56,7 +56,7 @@ def build(model, losses=True, open_read=True, probe_laws=False, one_torque=False
     tangential_load, tangential_force, tangential_stored = tlaw.make(PT)
 
     @njit(parallel=True)
-    def pair(pos, vel, omega, radius, pair_i, pair_j, h_n, h_t, r_fx, r_fy, r_ti, r_tj, r_ln,
+    def pair(pos_x, pos_y, vel_x, vel_y, omega, radius, pair_i, pair_j, h_n, h_t, r_fx, r_fy, r_ti, r_tj, r_ln,
              r_lt, prm, dt_slip):
         mu = prm[MU]
         cn = normal_load(prm)
@@ -64,8 +64,8 @@ def build(model, losses=True, open_read=True, probe_laws=False, one_torque=False
         for p in prange(pair_i.size):
             i = pair_i[p]
             j = pair_j[p]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
+            dx = pos_x[j] - pos_x[i]
+            dy = pos_y[j] - pos_y[i]
             rsum = radius[i] + radius[j]
             d2 = dx * dx + dy * dy
             if d2 >= rsum * rsum:
@@ -96,8 +96,8 @@ def build(model, losses=True, open_read=True, probe_laws=False, one_torque=False
             nx = dx * inv
             ny = dy * inv
             delta = rsum - dist
-            dvx = vel[j, 0] - vel[i, 0]
-            dvy = vel[j, 1] - vel[i, 1]
+            dvx = vel_x[j] - vel_x[i]
+            dvy = vel_y[j] - vel_y[i]
             if one_torque:
                 spin = omega[i] * radius[i] + omega[j] * radius[j]
             else:
@@ -167,12 +167,11 @@ def main(argv=None):
 
     def fresh():
         c = lambda a: a.copy()  # noqa: E731
-        pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos = disks
         h_n, h_t, h_r, w_n, w_t, w_r, side, hw = contacts
-        return dict(pos=c(pos), vel=c(vel), omega=c(omega), force=c(force), torque=c(torque),
-                    h_n=c(h_n), h_t=c(h_t), w_n=c(w_n), w_t=c(w_t), rec=[np.zeros(pi.size) for _ in range(7)],
-                    dn=c(books[7]), dtn=c(books[8]), dr=c(books[9]), d2=np.zeros(n))
-    radius, mass, inv_mass, inv_inertia, ref_pos = disks[5:]
+        return dict(disks=[c(a) for a in disks[:8]], h_n=c(h_n), h_t=c(h_t), w_n=c(w_n),
+                    w_t=c(w_t), rec=[np.zeros(pi.size) for _ in range(7)], dn=c(books[7]),
+                    dtn=c(books[8]), dr=c(books[9]), d2=np.zeros(n))
+    radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     h_r, w_r, side, hw = contacts[2], contacts[5], contacts[6], contacts[7]
 
     def stepper(fn, s, one_torque):
@@ -180,23 +179,25 @@ def main(argv=None):
         rtj = rec[2] if one_torque else rec[3]      # one torque slot: F_t on both sides
 
         def a():
-            fn(s["pos"], s["vel"], s["omega"], radius, pi, pj, s["h_n"], s["h_t"], *rec[:6], prm, dt)
+            x, y, vx, vy, omega = s["disks"][:5]
+            fn(x, y, vx, vy, omega, radius, pi, pj, s["h_n"], s["h_t"], *rec[:6], prm, dt)
             if one_torque:     # the gather then sums r_i F_t (here: scaled in place, untimed)
                 pass
 
         def b():
-            k.gather(s["pos"], s["vel"], s["omega"], radius, mass, inv_mass, inv_inertia,
-                     nbr_start, nbr_split, nbr_pair, rec[0], rec[1], rec[2], rtj, rec[4],
-                     rec[5], rec[6], s["w_n"], s["w_t"], w_r, side, hw, prm, dt, s["force"],
-                     s["torque"], s["dn"], s["dtn"], s["dr"], KICK_DRIFT, ref_pos, s["d2"])
+            x, y, vx, vy, omega, fx, fy, torque = s["disks"]
+            k.gather_hot(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
+                         nbr_split, nbr_pair, rec[0], rec[1], rec[2], rtj, rec[4], rec[5],
+                         rec[6], s["w_n"], s["w_t"], w_r, side, hw, prm, dt, fx, fy, torque,
+                         s["dn"], s["dtn"], s["dr"], KICK_DRIFT, ref_x, ref_y, s["d2"])
         return a, b
 
     runs = {name: stepper(fn, fresh(), name == "one_torque") for name, fn in variants.items()}
     # the probe on its own state (same positions and velocities, same skin)
     sys.path.insert(0, str(SHARED / "ceiling"))
     import probe as pr
-    x, y, r = disks[0][:, 0].copy(), disks[0][:, 1].copy(), radius.copy()
-    vx, vy, w = disks[1][:, 0].copy(), disks[1][:, 1].copy(), disks[2].copy()
+    x, y, vx, vy, w = (a.copy() for a in disks[:5])
+    r = radius.copy()
     cs = 2 * r.max() + args.skin
     st = pr.rebuild(x, y, r, args.skin, cs, np.zeros(n + 1, np.int64), np.zeros(0, np.int64),
                     np.zeros(0), np.zeros(0))

@@ -60,7 +60,7 @@ def test_glued_disks_never_move_through_steps_and_reorderings(glued_run):
     assert np.array_equal(sim.glued_positions(), row0)   # bit for bit
     glued = sim.ids >= state.n
     assert not sim.inv_mass[glued].any() and not sim.inv_inertia[glued].any()
-    assert not sim.slots["vel"][glued].any() and not sim.slots["omega"][glued].any()
+    assert not sim.slots["vel"][:, glued].any() and not sim.slots["omega"][glued].any()
     assert (sim.inv_mass[~glued] > 0).all()
     # the collapse file holds the prepared file's row, unchanged
     with RunFile(glued_run / "tiny.h5") as run:

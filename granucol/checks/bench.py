@@ -131,17 +131,19 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     p, d, k = sim.params, sim.slots, sim.kernels
     keys, rows = sim._live_rows()
     disks, lists, contacts, books = sim._tuples()
-    pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos = disks
-    pos, vel, omega, force, torque = (a.copy() for a in (pos, vel, omega, force, torque))
+    radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
+    x, y, vx, vy, omega, fx, fy, torque = (a.copy() for a in disks[:8])
     nbr_start, nbr_split, nbr_entry, pi, pj = lists
     h_n, h_t, h_r, w_n, w_t, w_r, side, hw = contacts
     h_n, h_t, h_r, w_n, w_t, w_r = (a.copy() for a in (h_n, h_t, h_r, w_n, w_t, w_r))
     rec = [a.copy() for a in books[:7]]
     dn, dtn, drn, disp2 = (a.copy() for a in books[7:])
 
+    pos = np.ascontiguousarray(d["pos"].T)      # [N, 2] (the slots hold [2, N])
+
     def cells_():
-        cells.spatial_order(d["pos"], d["radius"], p.neighbor_skin)
-        cells.neighbor_lists(d["pos"], d["radius"], p.neighbor_skin, sim.ids, sim.fixed_from)
+        cells.spatial_order(pos, d["radius"], p.neighbor_skin)
+        cells.neighbor_lists(pos, d["radius"], p.neighbor_skin, sim.ids, sim.fixed_from)
 
     def hist_():
         tk, tr, shift = history.build_table(keys, rows)
@@ -150,13 +152,13 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         history.active_rows(pi, pj, sim.ids, sim.n_all, sim._hist)
 
     def contacts_():
-        k.pair_forces(pos, vel, omega, radius, inv_mass, pi, pj, h_n, h_t, h_r, *rec, sim.prm,
-                      0.0)
+        k.pair_forces(x, y, vx, vy, omega, radius, inv_mass, pi, pj, h_n, h_t, h_r, *rec,
+                      sim.prm, 0.0)
 
     def walls_gather():
-        k.gather(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
-                 nbr_entry, *rec, w_n, w_t, w_r, side, hw, sim.prm, 0.0, force, torque, dn,
-                 dtn, drn, FORCES_ONLY, ref_pos, disp2)
+        k.gather(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
+                 nbr_split, nbr_entry, *rec, w_n, w_t, w_r, side, hw, sim.prm, 0.0, fx, fy,
+                 torque, dn, dtn, drn, FORCES_ONLY, ref_x, ref_y, disp2)
 
     timings = {}
     for name, fn in (("cells", cells_), ("history", hist_), ("contacts", contacts_),

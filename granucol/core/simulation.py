@@ -129,15 +129,34 @@ class Energies:
 
 SLOT_ARRAYS = ("pos", "vel", "omega", "force", "torque", "radius", "mass", "diss_hyst",
                "diss_fric", "elastic", "diss_roll")
+VECTORS = ("pos", "vel", "force")     # [N, 2] in a State, [2, N] in the slots
 WALL_HISTORY = {"xi": "wall_xi", "delta_max": "wall_dmax", "phi": "wall_phi"}   # [N, 3] each
 CONTACT_HISTORY = {"xi": "contact_xi", "delta_max": "contact_dmax", "phi": "contact_phi"}
+
+
+def _axis(name: str) -> int:
+    """The disk axis of a slot array: 1 for the [2, N] blocks (VECTORS), 0 for the others."""
+    return 1 if name in VECTORS else 0
+
+
+def _to_slots(name: str, a: np.ndarray) -> np.ndarray:
+    """A State-layout per-disk array ([N, 2] or [N]) in slot layout ([2, N] or [N]),
+    C-contiguous."""
+    return np.ascontiguousarray(a.T if name in VECTORS else a)
+
+
+def _to_state(name: str, a: np.ndarray) -> np.ndarray:
+    """A slot array in State layout ([N, 2] or [N]; a view)."""
+    return a.T if name in VECTORS else a
 
 
 class Simulation:
     """Advances a State with the kernels of its contact model. ``run(n)`` does n steps of size
     params.dt.
 
-    The kernels work on copies of the per-disk arrays kept in *slot* order: at every
+    The kernels work on copies of the per-disk arrays kept in *slot* order and layout: the
+    State's [N, 2] arrays (VECTORS: pos, vel, force) are [2, N] blocks in the slots, whose rows
+    the kernels take as their 1-D x and y arrays (kernels/step.py). At every
     neighbour rebuild the disks are re-sorted by linked cell, so that neighbours are near in
     memory; ``ids[k]`` is the persistent id (index in the State) of slot k. Neighbour lists
     sum partners in id order and give each pair to its disk of smaller id, so the slot order
@@ -174,12 +193,13 @@ class Simulation:
         if self.n_glued:
             g = self.n_glued
             self.lazy_floor = lazy_floor
-            self._glued = {name: np.zeros((g, 2) if name in ("pos", "vel", "force") else g)
+            # the glued disks' slot arrays (slot layout: [2, G] for VECTORS), by glued index
+            self._glued = {name: np.zeros((2, g) if name in VECTORS else g)
                            for name in SLOT_ARRAYS}
-            self._glued["pos"] = np.array(state.glued_pos, float)
+            self._glued["pos"] = _to_slots("pos", np.array(state.glued_pos, float))
             self._glued["radius"] = np.array(state.glued_radius, float)
             self._glued["mass"] = (2.0 * self._glued["radius"]) ** 2
-            self._glued_by_x = np.argsort(self._glued["pos"][:, 0], kind="stable")
+            self._glued_by_x = np.argsort(self._glued["pos"][0], kind="stable")
             self.active = self._reach(state.pos, state.radius)
             self.ids = np.concatenate([self.ids, state.n + self.active])
         self.disp2 = np.zeros(self.ids.size)
@@ -213,9 +233,9 @@ class Simulation:
         or as the State has them (the others)."""
         if not self.n_glued:
             return np.zeros((0, 2))
-        out = self._glued["pos"].copy()
+        out = self._glued["pos"].T.copy()
         glued = self.ids >= self.state.n
-        out[self.ids[glued] - self.state.n] = self.slots["pos"][glued]
+        out[self.ids[glued] - self.state.n] = self.slots["pos"][:, glued].T
         return out
 
     def _reach(self, pos, radius) -> np.ndarray:
@@ -225,7 +245,7 @@ class Simulation:
         g = self.n_glued
         if not self.lazy_floor:
             return np.arange(g, dtype=np.int64)
-        gp, gr = self._glued["pos"], self._glued["radius"]
+        gp, gr = self._glued["pos"].T, self._glued["radius"]      # [G, 2], [G]
         c = radius + float(gr.max()) + self.params.neighbor_skin
         near = (pos[:, 1] - c < gp[:, 1].max()) & (pos[:, 1] + c > gp[:, 1].min())
         by_x = self._glued_by_x
@@ -246,12 +266,14 @@ class Simulation:
         constants; _rebuild sorts the slots afterwards)."""
         n, d = self.state.n, self.slots
         mobile = self.ids < n
-        new = self._reach(d["pos"][mobile], d["radius"][mobile])
+        new = self._reach(d["pos"][:, mobile].T, d["radius"][mobile])
         if np.array_equal(new, self.active):
             return
         take = np.flatnonzero(mobile)[np.argsort(self.ids[mobile], kind="stable")]   # id order
-        self.slots = {name: np.ascontiguousarray(np.concatenate([d[name][take], self._glued[name][new]]))
-                      for name in SLOT_ARRAYS}
+        self.slots = {name: np.ascontiguousarray(np.concatenate(
+            [np.take(d[name], take, axis=_axis(name)),
+             np.take(self._glued[name], new, axis=_axis(name))], axis=_axis(name)))
+            for name in SLOT_ARRAYS}
         h = self.model.width
         wh = self.whist.reshape(h, 3, -1)[:, :, take]
         self.whist = np.ascontiguousarray(np.concatenate(
@@ -275,12 +297,13 @@ class Simulation:
 
     # -- slots -------------------------------------------------------------------------
     def _pull(self):
-        """Copy the State's per-disk arrays into slot order."""
+        """Copy the State's per-disk arrays into slot order (the [N, 2] ones as [2, N] blocks,
+        whose rows the kernels take as x and y arrays)."""
         s, order = self.state, self.ids
         if self.n_glued:
             self._pull_glued()
             return
-        self.slots = {name: np.ascontiguousarray(getattr(s, name)[order]) for name in SLOT_ARRAYS}
+        self.slots = {name: _to_slots(name, getattr(s, name)[order]) for name in SLOT_ARRAYS}
         self.whist = np.ascontiguousarray(    # [H, 3N], column w N + i (kernels/model.py)
             self.model.history_from_state(
                 {c: getattr(s, a)[order].T for c, a in WALL_HISTORY.items()}).T)
@@ -293,8 +316,9 @@ class Simulation:
         inertia 0, no wall history."""
         s, act = self.state, self.active
         loc = self._local()
-        self.slots = {name: np.ascontiguousarray(np.concatenate([getattr(s, name), self._glued[name][act]])[loc])
-                      for name in SLOT_ARRAYS}
+        self.slots = {name: _to_slots(name, np.concatenate(
+            [getattr(s, name), _to_state(name, self._glued[name])[act]])[loc])
+            for name in SLOT_ARRAYS}
         zeros = np.zeros((act.size, 3))
         self.whist = np.ascontiguousarray(self.model.history_from_state(
             {c: np.concatenate([getattr(s, a), zeros])[loc].T
@@ -308,7 +332,7 @@ class Simulation:
             self._push_glued()
             return
         for name in SLOT_ARRAYS:
-            getattr(s, name)[order] = self.slots[name]
+            getattr(s, name)[order] = _to_state(name, self.slots[name])
         for c, col in self.model.history_to_state(self.whist.T).items():
             getattr(s, WALL_HISTORY[c])[order] = col.reshape(3, -1).T
 
@@ -318,8 +342,9 @@ class Simulation:
         s, n = self.state, self.state.n
         loc = self._local()
         for name in SLOT_ARRAYS:
-            full = np.empty_like(self.slots[name])
-            full[loc] = self.slots[name]
+            slot = _to_state(name, self.slots[name])
+            full = np.empty_like(slot)
+            full[loc] = slot
             getattr(s, name)[:] = full[:n]
             if name == "elastic":
                 self._glued["elastic"] = np.zeros(self.n_glued)
@@ -332,9 +357,10 @@ class Simulation:
     def _reorder(self):
         """Sort the slots by linked cell (locality); results do not depend on it."""
         d = self.slots
-        perm = neighbors.spatial_order(d["pos"], d["radius"], self.params.neighbor_skin)
+        perm = neighbors.spatial_order(np.ascontiguousarray(d["pos"].T), d["radius"],
+                                       self.params.neighbor_skin)
         for name in SLOT_ARRAYS:
-            d[name] = np.ascontiguousarray(d[name][perm])
+            d[name] = np.ascontiguousarray(np.take(d[name], perm, axis=_axis(name)))
         n, h = self.ids.size, self.model.width
         self.whist = np.ascontiguousarray(self.whist.reshape(h, 3, n)[:, :, perm].reshape(h, 3 * n))
         self.inv_mass = np.ascontiguousarray(self.inv_mass[perm])
@@ -349,7 +375,8 @@ class Simulation:
         self._reorder()
         d = self.slots
         nbr_start, _, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
-            d["pos"], d["radius"], self.params.neighbor_skin, self.ids, self.fixed_from)
+            np.ascontiguousarray(d["pos"].T), d["radius"], self.params.neighbor_skin, self.ids,
+            self.fixed_from)
         tk, tr, shift = history.build_table(keys, rows)
         n_pairs = pair_i.size
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
@@ -358,7 +385,7 @@ class Simulation:
         nbr_entry = neighbors.signed_entries(nbr_start, nbr_split, nbr_pair)   # owner in the sign
         self._lists = tuple(np.ascontiguousarray(a, self.kernels.index)
                             for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j))
-        self.ref_pos = d["pos"].copy()
+        self.ref_pos = d["pos"].copy()          # [2, N], as the slots
         self.rebuilds += 1
 
     def _rebuild_now(self):
@@ -404,8 +431,9 @@ class Simulation:
 
     def _tuples(self):
         s, d = self.state, self.slots
-        disks = (d["pos"], d["vel"], d["omega"], d["force"], d["torque"], d["radius"], d["mass"],
-                 self.inv_mass, self.inv_inertia, self.ref_pos)
+        disks = (d["pos"][0], d["pos"][1], d["vel"][0], d["vel"][1], d["omega"], d["force"][0],
+                 d["force"][1], d["torque"], d["radius"], d["mass"], self.inv_mass,
+                 self.inv_inertia, self.ref_pos[0], self.ref_pos[1])
         h_r, w_r, r_lr = self._rolling_rows()
         contacts = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r,
                     bool(s.side_walls), float(s.half_width))
@@ -427,13 +455,14 @@ class Simulation:
         nbr_start, _, nbr_entry, pair_i, pair_j = self._lists
         h_r, w_r, _ = self._rolling_rows()
         hist = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r)
-        self.kernels.elastic_energy(d["pos"], d["radius"], nbr_start, nbr_entry, pair_i, pair_j,
-                                    *hist, bool(s.side_walls), float(s.half_width), self.prm,
-                                    d["elastic"])
+        self.kernels.elastic_energy(d["pos"][0], d["pos"][1], d["radius"], nbr_start, nbr_entry,
+                                    pair_i, pair_j, *hist, bool(s.side_walls),
+                                    float(s.half_width), self.prm, d["elastic"])
         if self.n_glued and s.side_walls:   # a glued disk's wall overlaps store nothing
             alone = np.empty(self.ids.size)
-            self.kernels.elastic_energy(d["pos"], d["radius"], nbr_start, nbr_entry, pair_i, pair_j,
-                                        *hist, False, float(s.half_width), self.prm, alone)
+            self.kernels.elastic_energy(d["pos"][0], d["pos"][1], d["radius"], nbr_start,
+                                        nbr_entry, pair_i, pair_j, *hist, False,
+                                        float(s.half_width), self.prm, alone)
             glued = self.ids >= s.n
             d["elastic"][glued] = alone[glued]
 
@@ -514,7 +543,7 @@ class Simulation:
             if "delta_max" in self.model.history_names:
                 pdm = self._hist[self.model.history_names.index("delta_max")]
             else:       # a law without that history: the overlaps now
-                pos = self.slots["pos"]
+                pos = self.slots["pos"].T       # [N, 2]
                 pdm = np.maximum(radius[pi] + radius[pj]
                                  - np.hypot(*(pos[pj] - pos[pi]).T), 0.0)
             frac = pdm / np.minimum(radius[pi], radius[pj])
@@ -532,7 +561,7 @@ class Simulation:
         F_t the tangential force on i along t = n rotated by +90 deg, n from i to j (m g)."""
         pi, pj = self._lists[3:]
         fx, fy = self._rec[0], self._rec[1]
-        pos = self.slots["pos"]
+        pos = self.slots["pos"].T       # [N, 2]
         d = pos[pj] - pos[pi]
         dist = np.hypot(d[:, 0], d[:, 1])
         closed = dist < self.slots["radius"][pi] + self.slots["radius"][pj]

@@ -21,9 +21,15 @@ rolling law, the couple M on i and -M on j from the relative rotation omega_i - 
 Effective mass m* = m_i m_j/(m_i + m_j). A wall is a body at rest (j's velocity zero, m* = m_i)
 with n pointing from the disk into the wall: the floor y = 0 and, while confining, x = -/+ R0.
 
-Arrays (slot order, C-contiguous):
-    pos, vel [N, 2] (d, sqrt(g d)); omega, torque [N]; force [N, 2] (m g); radius, mass,
-    inv_mass, inv_inertia [N]; ref_pos [N, 2] (positions at the last rebuild);
+Arrays (slot order, C-contiguous, all 1-D; N the number of slots: the mobile disks and, on a
+glued floor, its disks within reach, core/simulation.py):
+    pos_x, pos_y, vel_x, vel_y [N] (d, sqrt(g d)); force_x, force_y [N] (m g); ref_x, ref_y [N]
+        (positions at the last rebuild): each vector as two separate arrays, x and y, not one
+        [N, 2] block (0.90x the two kernels' time, the same bits: scripts/step_prototype.py,
+        soa). The Simulation holds each x, y couple as the two rows of one C-contiguous
+        [2, N] array (slots["pos"][0] is pos_x, ref_pos[1] is ref_y), the State as [N, 2];
+    omega, torque [N]; radius, mass, inv_mass, inv_inertia [N] (inv_mass and inv_inertia 0
+        for a glued disk: the kicks move it by exactly nothing);
     nbr_start [N+1], nbr_split [N], nbr_entry [M]: the full neighbour list (cells.py), entry
         k of disk i refers to pair p = nbr_entry[k] when i owns it (k >= nbr_split[i]) and
         holds -p - 1 when its partner does (cells.signed_entries);
@@ -127,8 +133,8 @@ def _build(model: ContactModel):
 
 
     @jit(cache=True, parallel=True)
-    def pair_forces(pos, vel, omega, radius, inv_mass, pair_i, pair_j, h_n, h_t, h_r,
-                    r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip):
+    def pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_i, pair_j, h_n,
+                    h_t, h_r, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip):
         """The record of every pair (r_fx, r_fy: force on pair_i; r_ti, r_tj: torques on i
         and j; r_ln, r_lt, r_lr: this step's normal, tangential and rolling losses); updates
         h_n, h_t, h_r."""
@@ -139,8 +145,8 @@ def _build(model: ContactModel):
         for p in prange(pair_i.size):
             i = pair_i[p]
             j = pair_j[p]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
+            dx = pos_x[j] - pos_x[i]
+            dy = pos_y[j] - pos_y[i]
             rsum = radius[i] + radius[j]
             d2 = dx * dx + dy * dy
             if d2 >= rsum * rsum:
@@ -167,8 +173,8 @@ def _build(model: ContactModel):
             delta = rsum - dist
             li = radius[i] - 0.5 * delta
             lj = radius[j] - 0.5 * delta
-            fx, fy, ft, fn, ln, lt, hn, ht = contact(delta, nx, ny, vel[j, 0] - vel[i, 0],
-                                                     vel[j, 1] - vel[i, 1],
+            fx, fy, ft, fn, ln, lt, hn, ht = contact(delta, nx, ny, vel_x[j] - vel_x[i],
+                                                     vel_y[j] - vel_y[i],
                                                      omega[i] * li + omega[j] * lj,
                                                      inv_mass[i] + inv_mass[j], mu, cn, ct,
                                                      h_n[p], h_t[p], dt_slip)
@@ -203,10 +209,10 @@ def _build(model: ContactModel):
     def make_gather(HOT):
         """The gather; HOT: its specialisation for the steps of a collapse (no side walls, mode
         KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
-        def gather(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
-                   nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n, w_t, w_r, side_walls,
-                   half_width, prm, dt_slip, force, torque, diss_n, diss_t, diss_r, mode, ref_pos,
-                   disp2):
+        def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
+                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n,
+                   w_t, w_r, side_walls, half_width, prm, dt_slip, force_x, force_y, torque,
+                   diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
             """Force and torque on every disk (gravity, its pairs in partner order, the floor
             and, if side_walls, the walls; wall history w_n, w_t, w_r [3N], index w N + i), the
             losses booked, then by mode: FORCES_ONLY; KICK (the closing kick
@@ -224,7 +230,7 @@ def _build(model: ContactModel):
             n_walls = 1 if HOT else (3 if side_walls else 1)
             if HOT:
                 mode = KICK_DRIFT
-            n = pos.shape[0]
+            n = pos_x.size
             dmax2 = 0.0
             for i in prange(n):
                 fx = 0.0
@@ -249,8 +255,8 @@ def _build(model: ContactModel):
                         fy -= r_fy[p]
                         tq += r_tj[p]
                 r = radius[i]
-                x = pos[i, 0]
-                y = pos[i, 1]
+                x = pos_x[i]
+                y = pos_y[i]
                 for w in range(n_walls):
                     wnx, wny, delta = wall_geometry(w, x, y, r, half_width)
                     row = w * n + i
@@ -264,8 +270,8 @@ def _build(model: ContactModel):
                                 w_r[row] = 0.0
                         continue
                     li = r - 0.5 * delta
-                    wfx, wfy, ft, fn, ln, lt, hn, ht = contact(delta, wnx, wny, -vel[i, 0],
-                                                               -vel[i, 1], omega[i] * li,
+                    wfx, wfy, ft, fn, ln, lt, hn, ht = contact(delta, wnx, wny, -vel_x[i],
+                                                               -vel_y[i], omega[i] * li,
                                                                inv_mass[i], mu_w, cn, ct,
                                                                w_n[row], w_t[row], dt_slip)
                     w_n[row] = hn
@@ -281,8 +287,8 @@ def _build(model: ContactModel):
                         w_r[row] = hr
                         tq += m_roll
                         er += lr
-                force[i, 0] = fx
-                force[i, 1] = fy
+                force_x[i] = fx
+                force_y[i] = fy
                 torque[i] = tq
                 diss_n[i] += en
                 diss_t[i] += et
@@ -292,8 +298,8 @@ def _build(model: ContactModel):
                     ax = fx * inv_mass[i]
                     ay = fy * inv_mass[i]
                     al = tq * inv_inertia[i]
-                    vx = vel[i, 0] + ax * h_close
-                    vy = vel[i, 1] + ay * h_close
+                    vx = vel_x[i] + ax * h_close
+                    vy = vel_y[i] + ay * h_close
                     om = omega[i] + al * h_close
                     if mode == KICK_DRIFT:
                         vx += ax * h_open
@@ -301,13 +307,13 @@ def _build(model: ContactModel):
                         om += al * h_open
                         x += vx * dt
                         y += vy * dt
-                        pos[i, 0] = x
-                        pos[i, 1] = y
-                        ddx = x - ref_pos[i, 0]
-                        ddy = y - ref_pos[i, 1]
+                        pos_x[i] = x
+                        pos_y[i] = y
+                        ddx = x - ref_x[i]
+                        ddy = y - ref_y[i]
                         dmax2 = max(dmax2, ddx * ddx + ddy * ddy)
-                    vel[i, 0] = vx
-                    vel[i, 1] = vy
+                    vel_x[i] = vx
+                    vel_y[i] = vy
                     omega[i] = om
             return dmax2
         gather.__name__ = gather.__qualname__ = "gather_hot" if HOT else "gather"
@@ -317,24 +323,25 @@ def _build(model: ContactModel):
     gather_hot = make_gather(True)
 
     @jit(cache=True, parallel=True)
-    def kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, prm, ref_pos):
+    def kick_drift(pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, inv_mass,
+                   inv_inertia, prm, ref_x, ref_y):
         """The opening kick v += F/m h_open and the drift; returns the largest squared
         displacement since the last rebuild."""
         dt = prm[DT]
         h = prm[H_OPEN]
         dmax2 = 0.0
-        for i in prange(pos.shape[0]):
-            vx = vel[i, 0] + force[i, 0] * inv_mass[i] * h
-            vy = vel[i, 1] + force[i, 1] * inv_mass[i] * h
+        for i in prange(pos_x.size):
+            vx = vel_x[i] + force_x[i] * inv_mass[i] * h
+            vy = vel_y[i] + force_y[i] * inv_mass[i] * h
             omega[i] += torque[i] * inv_inertia[i] * h
-            x = pos[i, 0] + vx * dt
-            y = pos[i, 1] + vy * dt
-            vel[i, 0] = vx
-            vel[i, 1] = vy
-            pos[i, 0] = x
-            pos[i, 1] = y
-            ddx = x - ref_pos[i, 0]
-            ddy = y - ref_pos[i, 1]
+            x = pos_x[i] + vx * dt
+            y = pos_y[i] + vy * dt
+            vel_x[i] = vx
+            vel_y[i] = vy
+            pos_x[i] = x
+            pos_y[i] = y
+            ddx = x - ref_x[i]
+            ddy = y - ref_y[i]
             dmax2 = max(dmax2, ddx * ddx + ddy * ddy)
         return dmax2
 
@@ -342,25 +349,28 @@ def _build(model: ContactModel):
     @jit(cache=True)
     def compute_forces(disks, lists, contacts, books, prm, dt_slip, mode):
         """Pair forces, then the gather (see gather; mode FORCES_ONLY or KICK). Tuples:
-        disks = (pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos);
+        disks = (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass,
+                 inv_mass, inv_inertia, ref_x, ref_y);
         lists = (nbr_start, nbr_split, nbr_entry, pair_i, pair_j);
         contacts = (h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width);
         books = (r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2)."""
-        pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos = disks
+        (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass, inv_mass,
+         inv_inertia, ref_x, ref_y) = disks
         nbr_start, nbr_split, nbr_entry, pair_i, pair_j = lists
         h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width = contacts
         r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2 = books
-        pair_forces(pos, vel, omega, radius, inv_mass, pair_i, pair_j, h_n, h_t, h_r,
-                    r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip)
+        pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_i, pair_j, h_n,
+                    h_t, h_r, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip)
         if mode == KICK_DRIFT and not side_walls:     # the steps of a collapse
-            return gather_hot(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                              nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n, w_t,
-                              w_r, side_walls, half_width, prm, dt_slip, force, torque, diss_n, diss_t,
-                              diss_r, mode, ref_pos, disp2)
-        return gather(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                      nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n, w_t,
-                      w_r, side_walls, half_width, prm, dt_slip, force, torque, diss_n, diss_t,
-                      diss_r, mode, ref_pos, disp2)
+            return gather_hot(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass,
+                              inv_inertia, nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti,
+                              r_tj, r_ln, r_lt, r_lr, w_n, w_t, w_r, side_walls, half_width, prm,
+                              dt_slip, force_x, force_y, torque, diss_n, diss_t, diss_r, mode,
+                              ref_x, ref_y, disp2)
+        return gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
+                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr,
+                      w_n, w_t, w_r, side_walls, half_width, prm, dt_slip, force_x, force_y,
+                      torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
 
 
     @jit(cache=True)
@@ -372,12 +382,14 @@ def _build(model: ContactModel):
         Two parallel regions per step: the pair forces, and the gather fused with the closing
         kick of this step and the opening kick and drift of the next (the last step of the
         call stops after its closing kick, so velocities are at full steps on return)."""
-        pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, ref_pos = disks
+        (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass, inv_mass,
+         inv_inertia, ref_x, ref_y) = disks
         q = prm[QUARTER_SKIN2]
         dt = prm[DT]
         if n_steps == 0:
             return 0, False
-        d2 = kick_drift(pos, vel, omega, force, torque, inv_mass, inv_inertia, prm, ref_pos)
+        d2 = kick_drift(pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, inv_mass,
+                        inv_inertia, prm, ref_x, ref_y)
         if d2 > q:
             return 0, True
         for s in range(n_steps):
@@ -388,8 +400,8 @@ def _build(model: ContactModel):
         return n_steps, False
 
     @jit(cache=True, parallel=True)
-    def elastic_energy(pos, radius, nbr_start, nbr_entry, pair_i, pair_j, h_n, h_t, h_r, w_n,
-                       w_t, w_r, side_walls, half_width, prm, elastic):
+    def elastic_energy(pos_x, pos_y, radius, nbr_start, nbr_entry, pair_i, pair_j, h_n, h_t,
+                       h_r, w_n, w_t, w_r, side_walls, half_width, prm, elastic):
         """elastic[i]: half the stored energy of each of disk i's pairs (partner order) plus
         that of its wall contacts, from the current positions and history.
         (Its pair geometry repeats pair_forces' lines on purpose: both are hot prange loops,
@@ -401,8 +413,8 @@ def _build(model: ContactModel):
         for p in prange(pair_i.size):
             i = pair_i[p]
             j = pair_j[p]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
+            dx = pos_x[j] - pos_x[i]
+            dy = pos_y[j] - pos_y[i]
             rsum = radius[i] + radius[j]
             d2 = dx * dx + dy * dy
             if d2 < rsum * rsum:
@@ -411,16 +423,16 @@ def _build(model: ContactModel):
                 if ROLL:
                     e_pair[p] += rolling_stored(radius[i] * radius[j] / rsum, cr, h_r[p])
         n_walls = 3 if side_walls else 1
-        for i in prange(pos.shape[0]):
+        for i in prange(pos_x.size):
             e = 0.0
             for k in range(nbr_start[i], nbr_start[i + 1]):
                 p = nbr_entry[k]
                 e += e_pair[p if p >= 0 else -p - 1]
             e *= 0.5
             for w in range(n_walls):
-                wnx, wny, delta = wall_geometry(w, pos[i, 0], pos[i, 1], radius[i], half_width)
+                wnx, wny, delta = wall_geometry(w, pos_x[i], pos_y[i], radius[i], half_width)
                 if delta > 0.0:
-                    row = w * pos.shape[0] + i
+                    row = w * pos_x.size + i
                     e += normal_stored(delta, cn, w_n[row]) + tangential_stored(ct, w_t[row])
                     if ROLL:
                         e += rolling_stored(radius[i], cr, w_r[row])
