@@ -157,7 +157,11 @@ def _build(model: ContactModel):
                 h_n[p] = 0.0
                 h_t[p] = 0.0
                 if ROLL:
-                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, h_r[p])
+                    # the rolling spring's energy needs R* (a division): only for a contact
+                    # that just opened (phi != 0; stored(0) = +0.0, so the same bits)
+                    phi = h_r[p]
+                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \
+                        if phi != 0.0 else 0.0
                     h_r[p] = 0.0
                 r_fx[p] = 0.0
                 r_fy[p] = 0.0
