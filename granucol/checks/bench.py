@@ -235,6 +235,7 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
         sim = Simulation(st, p)
         sim.run(min(steps, 200))               # warm-up (and the compilation of a new model)
         sims.append(sim)
+    start = [(sim.rebuilds, sim.state.step) for sim in sims]     # the timed steps' rebuilds
     rates = np.zeros((rounds, len(sims)))
     for r in range(rounds):
         for k, sim in enumerate(sims):
@@ -257,7 +258,8 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
                # the flow each variant ran: contacts with history and candidate pairs, per disk
                "contacts_per_disk": float(sim.contact_history()[0].size / sim.state.n),
                "pairs_per_disk": float(sim.n_pairs / sim.state.n),
-               "rebuilds_per_1000_steps": float(1000 * sim.rebuilds / max(sim.state.step, 1))}
+               "rebuilds_per_1000_steps": float(1000 * (sim.rebuilds - start[k][0])
+                                                / max(sim.state.step - start[k][1], 1))}
         out.append(row)
         if not quiet:
             print(f"[bench] N = {row['n_particles']}, {threads} thread(s), floor {floor}, mu_r "
