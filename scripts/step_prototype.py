@@ -27,7 +27,7 @@ Variants (pair kernel / gather), each checked for the same bits as kernels/step.
   floor4  floor with the 4-slot record interleaved in one flat array rec[4 p + c]
   flat6   the flat pair loop with a 6-slot interleaved record, forces and losses in one line
   soa     the kernels (hot gather) on 1-D x, y, vx, vy, fx, fy instead of [N, 2]: adopted
-          in kernels/step.py after this measurement, so now the same as cur
+          in kernels/step.py after this measurement, so it now runs cur's kernels
 Gather-only variants (wrong physics on purpose, for timing): the current gather with one
 feature taken out (books, the wall loop, the runtime mode, granucol's gravity form, the
 conditional floor-history stores), all of them, all but one; floor4 with the mode and/or the
@@ -860,126 +860,6 @@ def build(model: ContactModel):
                 omega[i] = om
         return dmax2
 
-    @njit(parallel=True)
-    def pair_soa(x, y, vx, vy, omega, radius, pair_i, pair_j, h_n, h_t, r_fx, r_fy, r_ti, r_tj,
-                 r_ln, r_lt, prm, dt_slip):
-        """kernels/step.py's pair loop (rolling off) on 1-D x, y, vx, vy instead of [N, 2]."""
-        mu = prm[MU]
-        cn = normal_load(prm)
-        ct = tangential_load(prm)
-        for p in prange(pair_i.size):
-            i = pair_i[p]
-            j = pair_j[p]
-            dx = x[j] - x[i]
-            dy = y[j] - y[i]
-            rsum = radius[i] + radius[j]
-            d2 = dx * dx + dy * dy
-            if d2 >= rsum * rsum:
-                lt = tangential_stored(ct, h_t[p])
-                h_n[p] = 0.0
-                h_t[p] = 0.0
-                r_fx[p] = 0.0
-                r_fy[p] = 0.0
-                r_ti[p] = 0.0
-                r_tj[p] = 0.0
-                r_ln[p] = 0.0
-                r_lt[p] = lt
-                continue
-            dist = np.sqrt(d2)
-            inv = 1.0 / dist
-            nx = dx * inv
-            ny = dy * inv
-            delta = rsum - dist
-            li = radius[i] - 0.5 * delta
-            lj = radius[j] - 0.5 * delta
-            fx, fy, ft, ln, lt, hn, ht = contact(delta, nx, ny, vx[j] - vx[i], vy[j] - vy[i],
-                                                 omega[i] * li + omega[j] * lj, 0.0, mu, cn, ct,
-                                                 h_n[p], h_t[p], dt_slip)
-            h_n[p] = hn
-            h_t[p] = ht
-            r_fx[p] = fx
-            r_fy[p] = fy
-            r_ti[p] = li * ft
-            r_tj[p] = lj * ft
-            r_ln[p] = ln
-            r_lt[p] = lt
-
-    @njit(parallel=True)
-    def gather_soa(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                   nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, w_n, w_t, prm, dt_slip,
-                   force_x, force_y, torque, diss_n, diss_t, x_ref, y_ref):
-        """kernels/step.py's hot gather (no side walls, KICK_DRIFT) on 1-D arrays."""
-        g = prm[GRAVITY]
-        dt = prm[DT]
-        mu_w = prm[MU_WALL]
-        h_open = prm[H_OPEN]
-        h_close = prm[H_CLOSE]
-        cn = normal_load(prm)
-        ct = tangential_load(prm)
-        dmax2 = 0.0
-        for i in prange(x.size):
-            fx = 0.0
-            fy = -mass[i] * g
-            tq = 0.0
-            en = 0.0
-            et = 0.0
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                p = nbr_entry[k]
-                if p >= 0:
-                    fx += r_fx[p]
-                    fy += r_fy[p]
-                    tq += r_ti[p]
-                    en += r_ln[p]
-                    et += r_lt[p]
-                else:
-                    p = -p - 1
-                    fx -= r_fx[p]
-                    fy -= r_fy[p]
-                    tq += r_tj[p]
-            r = radius[i]
-            xi = x[i]
-            yi = y[i]
-            delta = r - yi
-            if delta <= 0.0:
-                if w_n[i] != 0.0 or w_t[i] != 0.0:
-                    et += tangential_stored(ct, w_t[i])
-                    w_n[i] = 0.0
-                    w_t[i] = 0.0
-            else:
-                li = r - 0.5 * delta
-                wfx, wfy, ft, ln, lt, hn, ht = contact(delta, 0.0, -1.0, -vx[i], -vy[i],
-                                                       omega[i] * li, inv_mass[i], mu_w, cn, ct,
-                                                       w_n[i], w_t[i], dt_slip)
-                w_n[i] = hn
-                w_t[i] = ht
-                fx += wfx
-                fy += wfy
-                tq += li * ft
-                en += ln
-                et += lt
-            force_x[i] = fx
-            force_y[i] = fy
-            torque[i] = tq
-            diss_n[i] += en
-            diss_t[i] += et
-            ax = fx * inv_mass[i]
-            ay = fy * inv_mass[i]
-            al = tq * inv_inertia[i]
-            vxi = vx[i] + ax * h_close + ax * h_open
-            vyi = vy[i] + ay * h_close + ay * h_open
-            om = omega[i] + al * h_close + al * h_open
-            xi += vxi * dt
-            yi += vyi * dt
-            x[i] = xi
-            y[i] = yi
-            ddx = xi - x_ref[i]
-            ddy = yi - y_ref[i]
-            dmax2 = max(dmax2, ddx * ddx + ddy * ddy)
-            vx[i] = vxi
-            vy[i] = vyi
-            omega[i] = om
-        return dmax2
-
     def make_gather(contig, books=True, wall_loop=True, fixed_mode=False, probe_grav=False, floor_store=False):
         @njit(parallel=True)
         def gather(pos, vel, omega, radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
@@ -1079,7 +959,7 @@ def build(model: ContactModel):
             return dmax2
         return gather
 
-    return dict(pair_soa=pair_soa, gather_soa=gather_soa, pair_flat6=pair_flat6, gather6=gather6, g4_mode=g4_mode, g4_side=g4_side, g4_both=g4_both, pair_floor4=pair_floor4, gather_floor4=gather_floor4, pair_owner=pair_owner, pair_floor=pair_floor, gather_floor=gather_floor, gather_nbr=make_gather(False),
+    return dict(pair_flat6=pair_flat6, gather6=gather6, g4_mode=g4_mode, g4_side=g4_side, g4_both=g4_both, pair_floor4=pair_floor4, gather_floor4=gather_floor4, pair_owner=pair_owner, pair_floor=pair_floor, gather_floor=gather_floor, gather_nbr=make_gather(False),
                 gather_contig=make_gather(True),
                 x_books=make_gather(False, True, False, True, True, True),
                 x_wall=make_gather(False, False, True, True, True, True),
@@ -1207,27 +1087,8 @@ def main(argv=None):
                                 s["torque"], s["dn"], s["dtn"], KICK_DRIFT, s["ref_pos"])
         return a, b
 
-    def soa(s):
-        c = np.ascontiguousarray
-        s.update(x=c(s["pos"][:, 0]), y=c(s["pos"][:, 1]), vx=c(s["vel"][:, 0]),
-                 vy=c(s["vel"][:, 1]), fxa=c(s["force"][:, 0]), fya=c(s["force"][:, 1]),
-                 xr=c(ref_pos[:, 0]), yr=c(ref_pos[:, 1]))
-
-        def a():
-            K["pair_soa"](s["x"], s["y"], s["vx"], s["vy"], s["omega"], radius, pi, pj, s["h_n"],
-                          s["h_t"], *s["rec"][:6], prm, dt)
-
-        def b():
-            r = K["gather_soa"](s["x"], s["y"], s["vx"], s["vy"], s["omega"], radius, mass,
-                                inv_mass, inv_inertia, nbr_start, nbr_entry, *s["rec"][:6],
-                                s["w_n"], s["w_t"], prm, dt, s["fxa"], s["fya"], s["torque"],
-                                s["dn"], s["dtn"], s["xr"], s["yr"])
-            if s.get("checking"):
-                sync(s, ("x", "y", "vx", "vy", "fxa", "fya"))
-            return r
-        return a, b
-
-    makers = {"cur": cur, "soa": soa, "owner": owner, "contig": lambda s: owner(s, "gather_contig"),
+    makers = {"cur": cur, "soa": cur,   # soa: adopted, the kernels' own layout now
+              "owner": owner, "contig": lambda s: owner(s, "gather_contig"),
               "floor": floor, "floor4": lambda s: floor(s, True), "flat6": flat6}
     # bit-identity against kernels/step.py
     ref = fresh()
