@@ -28,6 +28,26 @@ def test_bench_json_has_the_documented_fields(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "granucol" / "bench" / "column_N120_prepared.h5").exists()
 
 
+def test_replayed_variants_report_the_least_time_of_each_phase(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    rc = main(["bench", "--n", "120", "--threads", "1", "--steps", "20", "--repeats", "2",
+               "--rolling-friction", "0,0,0.1", "--replay", "--json"])
+    doc = json.loads(capsys.readouterr().out)
+    assert rc == 0 and doc["method"] == "replay"
+    first, again, rolling = doc["variants"]
+    assert first["phases"] == list(bench.REPLAY_PHASES) and first["relative_to_first"] == 1.0
+    assert all(len(r["relative_per_phase"]) == 3 and r["particle_steps_per_second"] > 0
+               for r in doc["variants"])
+    assert rolling["rolling_friction"] == 0.1 and again["rolling_friction"] == 0.0
+    text = bench.format_variants(doc)
+    assert "replayed from snapshots" in text and "0.1" in text
+
+
+def test_replay_without_models_to_compare_is_refused(capsys):
+    rc = main(["bench", "--n", "120", "--replay"])
+    assert rc != 0 and "--rolling-friction" in capsys.readouterr().err
+
+
 def test_lammps_dump_is_read_in_units_of_the_mean_diameter_and_tiled(tmp_path):
     d0 = 3.5e-4
     rows = [(2, 0.55 * d0, 1.0, 0.5 * d0, 0.5 * d0), (1, 0.45 * d0, 1.0, -0.5 * d0, 0.5 * d0)]

@@ -268,7 +268,83 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
     return {"variants": out, "machine": machine()}
 
 
+REPLAY_PHASES = (0, 20000, 60000)   # steps after the warm-up: the collapse starting, running, at rest
+
+
+def replay_variants(n: int, threads: int, steps: int, rounds: int, variants, source=None,
+                    phases=REPLAY_PHASES, quiet=True, clock=None) -> dict:
+    """The collapse rate of contact-model variants side by side, robust against a shared
+    machine: every variant (``variants`` as in compare_variants) runs to each of ``phases``
+    (steps after the 200-step warm-up) once and keeps a snapshot there; every round then
+    replays, for each variant and phase in turn, ``steps`` steps from that snapshot (a new
+    Simulation from it, not timed; then the steps and the stop checks, timed), so that the work
+    of a replay is the same in every round. A variant's time at a phase is its least over the
+    rounds (a slow spell of the machine only ever adds time), its rate the particle-steps of
+    all phases over the sum of those least times, and ``relative_to_first`` the first
+    variant's summed time over its own. clock: CPU time (time.process_time) for one thread,
+    wall time otherwise, unless given."""
+    import dataclasses
+    import numba
+    numba.set_num_threads(threads)
+    if clock is None:
+        clock = time.process_time if threads == 1 else time.perf_counter
+    snaps = []
+    for floor, mu_r in variants:
+        p = dataclasses.replace(bench_parameters(), rolling_friction=mu_r, wall_rolling_friction=mu_r)
+        sim = Simulation(scene_state(n, source, floor), p)
+        sim.run(200)
+        done, mine = 0, []
+        for ph in sorted(phases):
+            sim.run(ph - done)
+            done = ph
+            mine.append(sim.snapshot())
+        snaps.append((p, mine))
+    least = np.full((len(variants), len(phases)), np.inf)
+    for _ in range(rounds):
+        for k, (p, mine) in enumerate(snaps):
+            for f, snap in enumerate(mine):
+                sim = Simulation(snap.copy(), p)
+                t0 = clock()
+                done = 0
+                while done < steps:            # the collapse's batches and stop checks
+                    b = min(BATCH, steps - done)
+                    sim.run(b)
+                    sim.energies()
+                    sim.max_overlap()
+                    done += b
+                least[k, f] = min(least[k, f], clock() - t0)
+    total = least.sum(axis=1)
+    out = []
+    for k, ((floor, mu_r), (p, mine)) in enumerate(zip(variants, snaps)):
+        n_disks = int(mine[0].n)
+        row = {"floor": floor, "rolling_friction": mu_r, "n_particles": n_disks,
+               "n_glued": int(mine[0].n_glued), "threads": threads, "steps": steps,
+               "rounds": rounds, "phases": [int(x) for x in sorted(phases)],
+               "particle_steps_per_second": float(steps * n_disks * len(phases) / total[k]),
+               "relative_to_first": float(total[0] / total[k]),
+               "relative_per_phase": [float(x) for x in least[0] / least[k]]}
+        out.append(row)
+        if not quiet:
+            print(f"[bench] N = {n_disks}, {threads} thread(s), floor {floor}, mu_r {mu_r:g}: "
+                  f"{row['particle_steps_per_second']:.3g} particle-steps/s (replayed), "
+                  f"{row['relative_to_first']:.3f} x the first", file=sys.stderr, flush=True)
+    return {"variants": out, "method": "replay", "machine": machine()}
+
+
 def format_variants(doc) -> str:
+    if doc.get("method") == "replay":
+        lines = [f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
+                 f"{'ratio':>6s}  per phase  (replayed from snapshots: the least time of each "
+                 f"phase over the rounds; ratio against the first variant)"]
+        for r in doc["variants"]:
+            lines.append(f"{r['n_particles']:7d} {r['threads']:3d} {r['floor']:6s} "
+                         f"{r['rolling_friction']:5g} {r['particle_steps_per_second']:17.3g} "
+                         f"{r['relative_to_first']:6.3f}  "
+                         + " ".join(f"{x:.3f}" for x in r["relative_per_phase"]))
+        m = doc["machine"]
+        lines.append(f"phases (steps after the warm-up): {doc['variants'][0]['phases']}; "
+                     f"machine: {m['cpu']}, {m['cores']} cores, load {m['load_average'][0]:.1f}")
+        return "\n".join(lines)
     lines = [f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
              f"{'ratio':>6s} {'contacts':>8s} {'rebuilds':>8s}  (ratio: median over rounds, each "
              f"against the first variant; per disk; per 1000 steps)"]

@@ -56,13 +56,20 @@ def _bench(args):
     sizes = args.n or ([1000, 5000, 20000] + ([100000] if args.large else []))
     threads = args.threads or [1, 2]
     floors = ("flat", "glued") if args.floor == "both" else (args.floor,)
+    if args.replay and not args.rolling_friction:
+        raise GranucolError("--replay compares contact models: give --rolling-friction too "
+                            "(e.g. --rolling-friction 0,0.1)")
     if args.rolling_friction:
         variants = [(fl, mu) for fl in floors for mu in args.rolling_friction]
         rows = []
         for n in sizes:
             for t in threads:
-                doc = bench.compare_variants(n, t, args.steps, args.repeats, variants, args.scene,
-                                             quiet=args.quiet or args.json)
+                if args.replay:
+                    doc = bench.replay_variants(n, t, args.steps, args.repeats, variants,
+                                                args.scene, quiet=args.quiet or args.json)
+                else:
+                    doc = bench.compare_variants(n, t, args.steps, args.repeats, variants,
+                                                 args.scene, quiet=args.quiet or args.json)
                 rows += doc["variants"]
         doc["variants"] = rows
         print(json.dumps(doc, indent=2) if args.json else bench.format_variants(doc))
@@ -110,6 +117,11 @@ def register(sub):
                    help="compare contact models side by side instead: every floor of --floor "
                         "with each of these rolling frictions (e.g. 0,0.1), timed in turn in "
                         "--repeats rounds; rates relative to the first")
+    p.add_argument("--replay", action="store_true",
+                   help="with --rolling-friction: time each variant by replaying --steps steps "
+                        "from snapshots taken 0, 20000 and 60000 steps into the collapse, "
+                        "--repeats rounds, the least time of each (robust on a shared machine, "
+                        "whose slow spells only add time; use --steps 1000 --repeats 20 or more)")
     p.add_argument("--floor", choices=("flat", "glued", "both"), default="flat",
                    help="the column on the flat floor (default), on the glued floor (prepared on it, "
                         "N <= 5000; rates per column disk), or both side by side")
