@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""Where the rolling law's cost goes (issue 14): the collapse kernels with parts of the rolling
+code taken out, each timed against the two-law kernels (mu_r = 0) of its own copy of the code.
+
+Every variant is a copy of this checkout's granucol package in a temporary folder with
+kernels/step.py edited (the edits below; an AssertionError names a line that is no longer
+there when step.py changes). Each copy runs, in its own process, `bench.replay_variants` on the
+2000-disk settled column with mu_r = 0, 0.1 and 1e-300 (the rolling code on the flow of
+mu_r = 0: what the code costs, without the denser flow that mu_r = 0.1 keeps), so every ratio
+is taken inside one process, against the unchanged mu_r = 0 kernels of the same copy. Variants
+that take the books out give wrong rolling losses (not the dynamics): they measure, no more.
+
+    NUMBA_NUM_THREADS=1 python scripts/rolling_parts.py [--rounds 15] [--sittings 2]
+
+Variants:
+  current    kernels/step.py as it is
+  no_gather  the gather without any rolling code (no rolling loss read, no floor rolling)
+  no_books   no_gather, and the pair kernel stores no rolling loss (its torque stays)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _segment(text, start, end, fn):
+    i, j = text.index(start), text.index(end)
+    return text[:i] + fn(text[i:j]) + text[j:]
+
+
+def _no_gather(text):
+    out = _segment(text, "    def make_gather", "    gather = make_gather(False)",
+                   lambda s: s.replace("ROLL", "ROLL_IN_GATHER"))
+    return out.replace("    def make_gather", "    ROLL_IN_GATHER = False\n\n    def make_gather", 1)
+
+
+def _no_books(text):
+    open_store = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
+                  "                        if phi != 0.0 else 0.0\n")
+    closed_store = "                r_lr[p] = lr\n"
+
+    def cut(s):
+        for line in (open_store, closed_store):
+            assert line in s, line
+            s = s.replace(line, "")
+        return s
+    return _segment(_no_gather(text), "    def pair_forces", "    def wall_geometry", cut)
+
+
+VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books}
+
+CHILD = """
+import json, sys
+import granucol
+assert granucol.__file__.startswith(sys.argv[1]), granucol.__file__
+from granucol.checks import bench
+d = bench.replay_variants(2000, 1, 1000, int(sys.argv[2]), [("flat", 0.0), ("flat", 0.1), ("flat", 1e-300)])
+print(json.dumps([v["relative_to_first"] for v in d["variants"]] + [d["variants"][0]["particle_steps_per_second"]]))
+"""
+
+
+def make_tree(base: Path, name: str) -> Path:
+    dest = base / name
+    shutil.copytree(ROOT / "granucol", dest / "granucol", ignore=shutil.ignore_patterns("__pycache__"))
+    step = dest / "granucol" / "kernels" / "step.py"
+    text = step.read_text()
+    new = VARIANTS[name](text)
+    assert name == "current" or new != text, name
+    step.write_text(new)
+    return dest
+
+
+def run(tree: Path, rounds: int) -> list:
+    env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_NUM_THREADS="1",
+               NUMBA_CACHE_DIR=str(tree / ".numba_cache"))
+    out = subprocess.run([sys.executable, "-c", CHILD, str(tree), str(rounds)], env=env,
+                         cwd=str(tree), capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rounds", type=int, default=15, help="replay rounds per sitting")
+    ap.add_argument("--sittings", type=int, default=2, help="processes per variant, in turn")
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {name: make_tree(Path(tmp), name) for name in VARIANTS}
+        rows = {name: [] for name in VARIANTS}
+        for s in range(args.sittings):
+            for name, tree in trees.items():
+                rows[name].append(run(tree, args.rounds))
+                r = rows[name][-1]
+                print(f"sitting {s}: {name:10s} mu_r 0.1 {r[1]:.3f}  mu_r 1e-300 {r[2]:.3f}  "
+                      f"(mu_r = 0: {r[3]:.3g} particle-steps/s)", flush=True)
+    print(f"{'variant':10s} {'mu_r = 0.1':>11s} {'mu_r = 1e-300':>14s}  (medians over sittings; "
+          f"rate relative to mu_r = 0 in the same process)")
+    for name, v in rows.items():
+        a = np.array(v)
+        print(f"{name:10s} {np.median(a[:, 1]):11.3f} {np.median(a[:, 2]):14.3f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
