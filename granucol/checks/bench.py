@@ -171,6 +171,18 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     return timings
 
 
+def run_as_collapse(sim: Simulation, steps: int):
+    """Advance sim by `steps` steps as a collapse does: in batches of BATCH steps with the stop
+    checks (energies, deepest overlap) after each."""
+    done = 0
+    while done < steps:
+        b = min(BATCH, steps - done)
+        sim.run(b)
+        sim.energies()
+        sim.max_overlap()
+        done += b
+
+
 def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=True,
             clock=time.perf_counter, floor: str = "flat", shares=True) -> dict:
     """Throughput of `steps` collapse steps on the scene of about n disks with `threads`
@@ -187,13 +199,7 @@ def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=T
     rebuilds0, steps0 = sim.rebuilds, st.step
     for _ in range(repeats):
         t0 = clock()
-        done = 0
-        while done < steps:                    # batches with the collapse's stop checks
-            k = min(BATCH, steps - done)
-            sim.run(k)
-            sim.energies()
-            sim.max_overlap()
-            done += k
+        run_as_collapse(sim, steps)
         rates.append(steps * st.n / (clock() - t0))
     rebuild_rate = (sim.rebuilds - rebuilds0) / (st.step - steps0)
     per_call = kernel_shares(sim) if shares else {}
@@ -240,13 +246,7 @@ def compare_variants(n: int, threads: int, steps: int, rounds: int, variants, so
     for r in range(rounds):
         for k, sim in enumerate(sims):
             t0 = clock()
-            done = 0
-            while done < steps:
-                b = min(BATCH, steps - done)
-                sim.run(b)
-                sim.energies()
-                sim.max_overlap()
-                done += b
+            run_as_collapse(sim, steps)
             rates[r, k] = steps * sim.state.n / (clock() - t0)
     out = []
     for k, ((floor, mu_r), sim) in enumerate(zip(variants, sims)):
@@ -305,13 +305,7 @@ def replay_variants(n: int, threads: int, steps: int, rounds: int, variants, sou
             for f, snap in enumerate(mine):
                 sim = Simulation(snap.copy(), p)
                 t0 = clock()
-                done = 0
-                while done < steps:            # the collapse's batches and stop checks
-                    b = min(BATCH, steps - done)
-                    sim.run(b)
-                    sim.energies()
-                    sim.max_overlap()
-                    done += b
+                run_as_collapse(sim, steps)
                 least[k, f] = min(least[k, f], clock() - t0)
     total = least.sum(axis=1)
     out = []
@@ -332,29 +326,27 @@ def replay_variants(n: int, threads: int, steps: int, rounds: int, variants, sou
 
 
 def format_variants(doc) -> str:
-    if doc.get("method") == "replay":
-        lines = [f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
-                 f"{'ratio':>6s}  per phase  (replayed from snapshots: the least time of each "
-                 f"phase over the rounds; ratio against the first variant)"]
-        for r in doc["variants"]:
-            lines.append(f"{r['n_particles']:7d} {r['threads']:3d} {r['floor']:6s} "
-                         f"{r['rolling_friction']:5g} {r['particle_steps_per_second']:17.3g} "
-                         f"{r['relative_to_first']:6.3f}  "
-                         + " ".join(f"{x:.3f}" for x in r["relative_per_phase"]))
-        m = doc["machine"]
-        lines.append(f"phases (steps after the warm-up): {doc['variants'][0]['phases']}; "
-                     f"machine: {m['cpu']}, {m['cores']} cores, load {m['load_average'][0]:.1f}")
-        return "\n".join(lines)
-    lines = [f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
-             f"{'ratio':>6s} {'contacts':>8s} {'rebuilds':>8s}  (ratio: median over rounds, each "
-             f"against the first variant; per disk; per 1000 steps)"]
+    replay = doc.get("method") == "replay"
+    head = (f"{'N':>7s} {'thr':>3s} {'floor':6s} {'mu_r':>5s} {'particle-steps/s':>17s} "
+            f"{'ratio':>6s}")
+    lines = [head + ("  per phase  (replayed from snapshots: the least time of each phase over "
+                     "the rounds; ratio against the first variant)" if replay else
+                     f" {'contacts':>8s} {'rebuilds':>8s}  (ratio: median over rounds, each "
+                     f"against the first variant; per disk; per 1000 steps)")]
     for r in doc["variants"]:
-        lines.append(f"{r['n_particles']:7d} {r['threads']:3d} {r['floor']:6s} "
-                     f"{r['rolling_friction']:5g} {r['particle_steps_per_second']:17.3g} "
-                     f"{r['relative_to_first']:6.3f} {r['contacts_per_disk']:8.2f} "
-                     f"{r['rebuilds_per_1000_steps']:8.2f}")
+        row = (f"{r['n_particles']:7d} {r['threads']:3d} {r['floor']:6s} "
+               f"{r['rolling_friction']:5g} {r['particle_steps_per_second']:17.3g} "
+               f"{r['relative_to_first']:6.3f}")
+        if replay:
+            row += "  " + " ".join(f"{x:.3f}" for x in r["relative_per_phase"])
+        else:
+            row += f" {r['contacts_per_disk']:8.2f} {r['rebuilds_per_1000_steps']:8.2f}"
+        lines.append(row)
     m = doc["machine"]
-    lines.append(f"machine: {m['cpu']}, {m['cores']} cores, load {m['load_average'][0]:.1f}")
+    tail = f"machine: {m['cpu']}, {m['cores']} cores, load {m['load_average'][0]:.1f}"
+    if replay:
+        tail = f"phases (steps after the warm-up): {doc['variants'][0]['phases']}; " + tail
+    lines.append(tail)
     return "\n".join(lines)
 
 
