@@ -44,13 +44,7 @@ def measure(n: int, steps: int) -> dict:
         timed(sim, name, book)
     r0 = sim.rebuilds
     t0 = time.process_time()
-    done = 0
-    while done < steps:
-        k = min(bench.BATCH, steps - done)
-        sim.run(k)
-        sim.energies()
-        sim.max_overlap()
-        done += k
+    bench.run_as_collapse(sim, steps)
     total = time.process_time() - t0
     out = {"n": st.n, "steps": steps, "seconds": total, "rebuilds": sim.rebuilds - r0,
            "particle_steps_per_second": steps * st.n / total}
