@@ -10,6 +10,15 @@ round; the table gives medians over rounds (and the median rates).
     python scripts/ablation.py --threads 1,2 --rounds 3 --steps 10000
     python scripts/ablation.py --variants probe,granucol --threads 1 --rounds 1 --steps 2000
     python scripts/ablation.py --list
+    python scripts/ablation.py --replay --threads 1 --rounds 15 --steps 1000
+
+--replay runs every variant in one process instead: each runs once from rest to snapshots at
+the phases (steps after the 200-step warm-up, --phases), then every round replays `--steps`
+steps from every snapshot of every variant in turn, and each variant's time at a phase is its
+least over the rounds (the machine's slow spells only ever add time: docs/performance.md,
+session 8). Ratios are summed least times against the probe's. The same work in every
+round, so the ratios hold to a few per cent where the sequential rounds above scatter by
+10-20 %.
 
 Per-kernel times: scripts/step_prototype.py, pair_variants.py and gather_parts.py (timed while
 the column evolves; this script's former --kernels timed frozen positions, which misleads).
@@ -155,6 +164,54 @@ def probe_on(pos, radius, dt, steps, skin=0.1, chunk=BATCH, warm=200, repeats=1,
     return dict(rates=rates, rebuilds=int(counters[0]), pairs_per_disk=counters[1] / (steps * repeats) / n)
 
 
+class ProbeReplay:
+    """The probe's step (fused mode) on the shared scene in granucol's units and time step, as
+    probe_on sets it up, that can keep snapshots of its whole state and replay from them.
+    run(steps) advances in calls of BATCH steps."""
+
+    def __init__(self, pos, radius, dt, skin=0.1):
+        import granucol  # noqa: F401  (the TBB layer, as for granucol)
+        pr = self.pr = _probe_module()
+        x, y, r = pos[:, 0].copy(), pos[:, 1].copy(), radius.copy()
+        n = self.n = r.size
+        cs = 2.0 * r.max() + skin
+        order = np.lexsort((np.floor((x - x.min()) / cs), np.floor((y - y.min()) / cs)))
+        x, y, r = x[order].copy(), y[order].copy(), r[order].copy()
+        m = (2.0 * r) ** 2
+        kL = 7.0e5
+        self.prm = np.array([dt, kL, kL / 0.75 ** 2, 2.0 / 7.0 * kL, 0.57, 1.0, skin, cs])
+        self.r, self.invm, self.invI = r, 1.0 / m, 1.0 / (0.5 * m * r ** 2)
+        z = lambda: np.zeros(n)  # noqa: E731
+        self.disks = [x, y, z(), z(), z(), z(), z(), z(), x.copy(), y.copy(), z(), z()]
+        st = pr.rebuild(x, y, r, skin, cs, np.zeros(n + 1, np.int64), np.zeros(0, np.int64),
+                        np.zeros(0), np.zeros(0))
+        pfx, pfy, pft = np.empty(st[3].size), np.empty(st[3].size), np.empty(st[3].size)
+        self.lists = list(st) + [pfx, pfy, pft]
+        x, y, vx, vy, w, fx, fy, tq, x0, y0, wxi, wdm = self.disks
+        nstart, gk, hstart, pi, pj, xi, dm = st
+        pr.pair_forces(x, y, vx, vy, w, r, pi, pj, xi, dm, pfx, pfy, pft, self.prm)
+        pr.gather_wall(y, vx, w, r, nstart, gk, pfx, pfy, pft, wxi, wdm, fx, fy, tq, self.prm)
+        self.timers, self.counters = np.zeros(4, np.int64), np.zeros(2, np.int64)
+
+    def run(self, steps):
+        x, y, vx, vy, w, fx, fy, tq, x0, y0, wxi, wdm = self.disks
+        done = 0
+        while done < steps:
+            ns = min(BATCH, steps - done)
+            self.lists = list(self.pr.run_steps(ns, False, x, y, vx, vy, w, self.r, self.invm,
+                                                self.invI, fx, fy, tq, x0, y0, wxi, wdm,
+                                                *self.lists, self.prm, self.timers,
+                                                self.counters))
+            done += ns
+
+    def snapshot(self):
+        return [a.copy() for a in self.disks], [a.copy() for a in self.lists]
+
+    def restore(self, snap):
+        self.disks = [a.copy() for a in snap[0]]
+        self.lists = [a.copy() for a in snap[1]]
+
+
 # ---------------------------------------------------------------- granucol variants
 def run_granucol(steps, scene, skin=None, reorder=True, batch=BATCH, stop_checks=True,
                  warm=200, options=None):
@@ -186,6 +243,96 @@ def run_granucol(steps, scene, skin=None, reorder=True, batch=BATCH, stop_checks
         done += ns
     return dict(rate=st.n * steps / wall, cpu_rate=st.n * steps / cpu, n=int(st.n), rebuilds=sim.rebuilds - r0,
                 pairs_per_disk=sim.n_pairs / st.n)
+
+
+class GranucolReplay:
+    """granucol's Simulation on the scene, as `granucol bench --scene` sets it up, replayable:
+    run(steps) runs as a collapse does (batches of BATCH steps, with the stop checks unless
+    stop_checks is False); a restored snapshot is a new Simulation from the saved State (its
+    first rebuild is not timed)."""
+
+    def __init__(self, scene, skin=None, stop_checks=True):
+        import dataclasses
+        from granucol.checks import bench
+        from granucol.core.simulation import Simulation, State
+        self.params = bench.bench_parameters()
+        if skin is not None:
+            self.params = dataclasses.replace(self.params, neighbor_skin=skin)
+        pos, radius = bench.read_lammps_dump(scene)
+        self.Simulation, self.stop_checks, self.bench = Simulation, stop_checks, bench
+        self.sim = Simulation(State.at_rest(pos, radius, side_walls=False), self.params)
+        self.n = self.sim.state.n
+        self.dt = self.params.dt
+
+    def run(self, steps):
+        if self.stop_checks:
+            self.bench.run_as_collapse(self.sim, steps)
+        else:
+            done = 0
+            while done < steps:
+                self.sim.run(min(BATCH, steps - done))
+                done += min(BATCH, steps - done)
+
+    def snapshot(self):
+        return self.sim.snapshot()
+
+    def restore(self, snap):
+        self.sim = self.Simulation(snap.copy(), self.params)
+
+
+REPLAY_VARIANTS = {
+    "probe": lambda sc, dt: ProbeReplay(*_scene_units(sc), dt),
+    "probe_skin03": lambda sc, dt: ProbeReplay(*_scene_units(sc), dt, skin=0.3),
+    "granucol": lambda sc, dt: GranucolReplay(sc),
+    "granucol_skin01": lambda sc, dt: GranucolReplay(sc, skin=0.1),
+    "granucol_nochecks": lambda sc, dt: GranucolReplay(sc, stop_checks=False),
+}
+REPLAY_PHASES = (0, 5000, 15000)
+
+
+def _scene_units(scene):
+    from granucol.checks import bench
+    return bench.read_lammps_dump(scene)
+
+
+def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, clock=None):
+    """Every variant in this process, replayed from snapshots (see the module's docstring).
+    Returns {variant: {"least": [time per phase], "rate": particle-steps/s, "ratio": summed
+    least time of the probe over the variant's}}; all codes use granucol's dt."""
+    import numba
+    numba.set_num_threads(threads)
+    if clock is None:
+        clock = time.process_time if threads == 1 else time.perf_counter
+    from granucol.checks import bench
+    dt = bench.bench_parameters().dt
+    runners, snaps = {}, {}
+    for name in names:
+        rp = runners[name] = REPLAY_VARIANTS[name](scene, dt)
+        rp.run(200)
+        done, snaps[name] = 0, []
+        for ph in sorted(phases):
+            rp.run(ph - done)
+            done = ph
+            snaps[name].append(rp.snapshot())
+        print(f"[ablation] {name}: snapshots at {list(phases)}", file=sys.stderr, flush=True)
+    least = {name: np.full(len(phases), np.inf) for name in names}
+    for rnd in range(rounds):
+        for name in names:
+            rp = runners[name]
+            for f, snap in enumerate(snaps[name]):
+                rp.restore(snap)
+                t0 = clock()
+                rp.run(steps)
+                least[name][f] = min(least[name][f], clock() - t0)
+        print(f"[ablation] round {rnd}: " + " ".join(
+            f"{nm} {runners[nm].n * steps * len(phases) / least[nm].sum():.3g}" for nm in names),
+            file=sys.stderr, flush=True)
+    ref = least["probe"].sum() if "probe" in least else None
+    return {name: {"least": least[name].tolist(),
+                   "rate": runners[name].n * steps * len(phases) / least[name].sum(),
+                   "ratio": None if ref is None else ref / least[name].sum(),
+                   "per_phase": (least["probe"] / least[name]).tolist() if ref else None}
+            for name in names}
 
 
 # name -> (what it changes, function of (steps, scene))
@@ -239,6 +386,10 @@ def main(argv=None):
     ap.add_argument("--scene", default=str(SCENE))
     ap.add_argument("--json", metavar="FILE", help="also write every run as JSON")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--replay", action="store_true",
+                    help="all variants in one process, replayed from snapshots, least times")
+    ap.add_argument("--phases", default=",".join(map(str, REPLAY_PHASES)),
+                    help="--replay: snapshot points, steps after the warm-up")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.list:
@@ -247,10 +398,28 @@ def main(argv=None):
         return
     if args.child:
         return _child(args.child, args.steps, args.scene)
+    threads = [int(t) for t in args.threads.split(",")]
+    if args.replay:
+        names = [v for v in args.variants.split(",") if v in REPLAY_VARIANTS] \
+            if args.variants != ",".join(VARIANTS) else list(REPLAY_VARIANTS)
+        if "probe" not in names:
+            names.insert(0, "probe")
+        phases = [int(x) for x in args.phases.split(",")]
+        out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene) for t in threads}
+        if args.json:
+            Path(args.json).write_text(json.dumps(out, indent=1))
+        print(f"{'variant':20s} " + " ".join(f"{'rate T=' + str(t):>11s} {'/probe':>7s} {'per phase':>20s}"
+                                           for t in threads))
+        for name in names:
+            print(f"{name:20s} " + " ".join(
+                f"{out[t][name]['rate']:11.3g} {out[t][name]['ratio']:7.3f} "
+                f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']):>20s}" for t in threads))
+        print(f"phases (steps after the warm-up): {phases}; {args.steps} steps replayed from each, "
+              f"{args.rounds} rounds; least times ({'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
+        return
     names = [v for v in args.variants.split(",") if v]
     if "probe" not in names:
         names.insert(0, "probe")
-    threads = [int(t) for t in args.threads.split(",")]
     runs = []
     for rnd in range(args.rounds):
         for t in threads:
