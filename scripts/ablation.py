@@ -251,14 +251,14 @@ class GranucolReplay:
     stop_checks is False); a restored snapshot is a new Simulation from the saved State (its
     first rebuild is not timed)."""
 
-    def __init__(self, scene, skin=None, stop_checks=True):
+    def __init__(self, scene, n=0, skin=None, stop_checks=True):
         import dataclasses
         from granucol.checks import bench
         from granucol.core.simulation import Simulation, State
         self.params = bench.bench_parameters()
         if skin is not None:
             self.params = dataclasses.replace(self.params, neighbor_skin=skin)
-        pos, radius = bench.read_lammps_dump(scene)
+        pos, radius = _scene_units(scene, n)
         self.Simulation, self.stop_checks, self.bench = Simulation, stop_checks, bench
         self.sim = Simulation(State.at_rest(pos, radius, side_walls=False), self.params)
         self.n = self.sim.state.n
@@ -280,22 +280,24 @@ class GranucolReplay:
         self.sim = self.Simulation(snap.copy(), self.params)
 
 
+# name -> runner of (scene, n, dt); n: the scene tiled side by side to about n disks (0: as is)
 REPLAY_VARIANTS = {
-    "probe": lambda sc, dt: ProbeReplay(*_scene_units(sc), dt),
-    "probe_skin03": lambda sc, dt: ProbeReplay(*_scene_units(sc), dt, skin=0.3),
-    "granucol": lambda sc, dt: GranucolReplay(sc),
-    "granucol_skin01": lambda sc, dt: GranucolReplay(sc, skin=0.1),
-    "granucol_nochecks": lambda sc, dt: GranucolReplay(sc, stop_checks=False),
+    "probe": lambda sc, n, dt: ProbeReplay(*_scene_units(sc, n), dt),
+    "probe_skin03": lambda sc, n, dt: ProbeReplay(*_scene_units(sc, n), dt, skin=0.3),
+    "granucol": lambda sc, n, dt: GranucolReplay(sc, n),
+    "granucol_skin01": lambda sc, n, dt: GranucolReplay(sc, n, skin=0.1),
+    "granucol_nochecks": lambda sc, n, dt: GranucolReplay(sc, n, stop_checks=False),
 }
 REPLAY_PHASES = (0, 5000, 15000)
 
 
-def _scene_units(scene):
+def _scene_units(scene, n=0):
+    """(pos [N, 2], radius [N]) in d of the scene, tiled to about n disks (bench.scene)."""
     from granucol.checks import bench
-    return bench.read_lammps_dump(scene)
+    return bench.scene(n, scene)
 
 
-def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, clock=None):
+def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, n=0, clock=None):
     """Every variant in this process, replayed from snapshots (see the module's docstring).
     Returns {variant: {"least": [time per phase], "rate": particle-steps/s, "ratio": summed
     least time of the probe over the variant's}}; all codes use granucol's dt."""
@@ -307,7 +309,7 @@ def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, clo
     dt = bench.bench_parameters().dt
     runners, snaps = {}, {}
     for name in names:
-        rp = runners[name] = REPLAY_VARIANTS[name](scene, dt)
+        rp = runners[name] = REPLAY_VARIANTS[name](scene, n, dt)
         rp.run(200)
         done, snaps[name] = 0, []
         for ph in sorted(phases):
@@ -390,6 +392,8 @@ def main(argv=None):
                     help="all variants in one process, replayed from snapshots, least times")
     ap.add_argument("--phases", default=",".join(map(str, REPLAY_PHASES)),
                     help="--replay: snapshot points, steps after the warm-up")
+    ap.add_argument("--n", type=int, default=0,
+                    help="--replay: the scene tiled side by side to about this many disks")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.list:
@@ -405,7 +409,8 @@ def main(argv=None):
         if "probe" not in names:
             names.insert(0, "probe")
         phases = [int(x) for x in args.phases.split(",")]
-        out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene) for t in threads}
+        out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene, args.n)
+               for t in threads}
         if args.json:
             Path(args.json).write_text(json.dumps(out, indent=1))
         print(f"{'variant':20s} " + " ".join(f"{'rate T=' + str(t):>11s} {'/probe':>7s} {'per phase':>20s}"

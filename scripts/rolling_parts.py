@@ -11,11 +11,21 @@ is taken inside one process, against the unchanged mu_r = 0 kernels of the same 
 that take the books out give wrong rolling losses (not the dynamics): they measure, no more.
 
     NUMBA_NUM_THREADS=1 python scripts/rolling_parts.py [--rounds 15] [--sittings 2]
+    NUMBA_NUM_THREADS=1 python scripts/rolling_parts.py --variants current --checkout main=../main
 
 Variants:
   current    kernels/step.py as it is
   no_gather  the gather without any rolling code (no rolling loss read, no floor rolling)
   no_books   no_gather, and the pair kernel stores no rolling loss (its torque stays)
+  no_division  the pair kernel's R* taken as r_i (no division; wrong couple, same work)
+  no_couple  the pair kernel keeps reading and writing the rolling history but computes no
+             couple (a closed pair's torque is its tangential one)
+  open_zero  an open pair stores a zero rolling loss without reading its rolling history
+             (the opening loss is lost from the books; the history is still zeroed)
+  closed_zero  a closed pair stores a zero rolling loss (its loss arithmetic unused)
+  zero_stores  open_zero and closed_zero: every pair stores a zero rolling loss
+  no_pair_store  the pair kernel stores no rolling loss (the gather still reads the record)
+  no_gather_read  the gather reads no pair's rolling loss (the floor's rolling stays)
 """
 from __future__ import annotations
 
@@ -57,7 +67,61 @@ def _no_books(text):
     return _segment(_no_gather(text), "    def pair_forces", "    def wall_geometry", cut)
 
 
-VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books}
+def _pair_closed(text, old, new):
+    def cut(s):
+        assert old in s, old
+        return s.replace(old, new)
+    return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
+
+
+ROLLING_CALL = ("                m_roll, lr, hr = rolling_torque((omega[i] - omega[j]) * dt_slip, fn,\n"
+                "                                                radius[i] * radius[j] / rsum, cr[0], cr, h_r[p])\n")
+
+
+def _no_division(text):
+    return _pair_closed(text, ROLLING_CALL, ROLLING_CALL.replace("radius[i] * radius[j] / rsum", "radius[i]"))
+
+
+def _no_couple(text):
+    return _pair_closed(text, ROLLING_CALL, "                m_roll, lr, hr = 0.0, 0.0, h_r[p]\n")
+
+
+OPEN_STORE = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
+              "                        if phi != 0.0 else 0.0\n")
+
+
+def _open_zero(text):
+    return _pair_closed(text, OPEN_STORE, "                    r_lr[p] = 0.0\n")
+
+
+def _closed_zero(text):
+    return _pair_closed(text, "                r_lr[p] = lr\n", "                r_lr[p] = 0.0\n")
+
+
+def _zero_stores(text):
+    return _closed_zero(_open_zero(text))
+
+
+def _no_pair_store(text):
+    def cut(s):
+        for line in (OPEN_STORE, "                r_lr[p] = lr\n"):
+            assert line in s, line
+            s = s.replace(line, "")
+        return s
+    return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
+
+
+def _no_gather_read(text):
+    old = "                        if ROLL:\n                            er += r_lr[p]\n"
+    assert old in text, old
+    return text.replace(old, "")
+
+
+VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books,
+            "zero_stores": _zero_stores, "no_pair_store": _no_pair_store,
+            "no_gather_read": _no_gather_read,
+            "no_division": _no_division, "no_couple": _no_couple, "open_zero": _open_zero,
+            "closed_zero": _closed_zero}
 
 CHILD = """
 import json, sys
@@ -69,14 +133,17 @@ print(json.dumps([v["relative_to_first"] for v in d["variants"]] + [d["variants"
 """
 
 
-def make_tree(base: Path, name: str) -> Path:
+def make_tree(base: Path, name: str, source: Path = ROOT) -> Path:
+    """A copy of source's granucol package with the edit of variant `name` (a name not in
+    VARIANTS: the package as it is, for --checkout)."""
     dest = base / name
-    shutil.copytree(ROOT / "granucol", dest / "granucol", ignore=shutil.ignore_patterns("__pycache__"))
-    step = dest / "granucol" / "kernels" / "step.py"
-    text = step.read_text()
-    new = VARIANTS[name](text)
-    assert name == "current" or new != text, name
-    step.write_text(new)
+    shutil.copytree(source / "granucol", dest / "granucol", ignore=shutil.ignore_patterns("__pycache__"))
+    if name in VARIANTS:
+        step = dest / "granucol" / "kernels" / "step.py"
+        text = step.read_text()
+        new = VARIANTS[name](text)
+        assert name == "current" or new != text, name
+        step.write_text(new)
     return dest
 
 
@@ -92,11 +159,20 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rounds", type=int, default=15, help="replay rounds per sitting")
     ap.add_argument("--sittings", type=int, default=2, help="processes per variant, in turn")
+    ap.add_argument("--variants", default=",".join(VARIANTS), help="which, comma-separated")
+    ap.add_argument("--checkout", action="append", default=[], metavar="NAME=PATH",
+                    help="also time another checkout's package as it is (e.g. main=../main), "
+                         "with the same ratios inside its own process")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
-        trees = {name: make_tree(Path(tmp), name) for name in VARIANTS}
-        rows = {name: [] for name in VARIANTS}
+        names = [v for v in args.variants.split(",") if v]
+        trees = {name: make_tree(Path(tmp), name) for name in names}
+        for spec in args.checkout:
+            name, path = spec.split("=", 1)
+            trees[name] = make_tree(Path(tmp), name, Path(path).resolve())
+            names.append(name)
+        rows = {name: [] for name in names}
         for s in range(args.sittings):
             for name, tree in trees.items():
                 rows[name].append(run(tree, args.rounds))
