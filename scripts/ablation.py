@@ -204,6 +204,10 @@ class ProbeReplay:
                                                 self.counters))
             done += ns
 
+    @property
+    def rebuild_count(self):
+        return int(self.counters[0])
+
     def snapshot(self):
         return [a.copy() for a in self.disks], [a.copy() for a in self.lists]
 
@@ -245,11 +249,27 @@ def run_granucol(steps, scene, skin=None, reorder=True, batch=BATCH, stop_checks
                 pairs_per_disk=sim.n_pairs / st.n)
 
 
+def _frozen(value):
+    """A copy of a Simulation attribute that no later step can change (arrays copied, also
+    inside tuples, lists and dicts; the State copied; the rest is shared: parameters, model,
+    kernels, numbers)."""
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, (tuple, list)):
+        return type(value)(_frozen(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _frozen(v) for k, v in value.items()}
+    if hasattr(value, "copy") and type(value).__name__ == "State":
+        return value.copy()
+    return value
+
+
 class GranucolReplay:
     """granucol's Simulation on the scene, as `granucol bench --scene` sets it up, replayable:
     run(steps) runs as a collapse does (batches of BATCH steps, with the stop checks unless
-    stop_checks is False); a restored snapshot is a new Simulation from the saved State (its
-    first rebuild is not timed)."""
+    stop_checks is False). A snapshot is the whole Simulation (its State, neighbour lists,
+    history, rebuild reference), so a replay continues exactly as the run did, rebuilding
+    at the same steps; `rebuilds` counts those of the timed replays."""
 
     def __init__(self, scene, n=0, skin=None, stop_checks=True):
         import dataclasses
@@ -274,10 +294,16 @@ class GranucolReplay:
                 done += min(BATCH, steps - done)
 
     def snapshot(self):
-        return self.sim.snapshot()
+        return {k: _frozen(v) for k, v in self.sim.__dict__.items()}
 
     def restore(self, snap):
-        self.sim = self.Simulation(snap.copy(), self.params)
+        sim = object.__new__(self.Simulation)
+        sim.__dict__.update({k: _frozen(v) for k, v in snap.items()})
+        self.sim = sim
+
+    @property
+    def rebuild_count(self):
+        return self.sim.rebuilds
 
 
 # name -> runner of (scene, n, dt); n: the scene tiled side by side to about n disks (0: as is)
@@ -287,6 +313,7 @@ REPLAY_VARIANTS = {
     "granucol": lambda sc, n, dt: GranucolReplay(sc, n),
     "granucol_skin01": lambda sc, n, dt: GranucolReplay(sc, n, skin=0.1),
     "granucol_nochecks": lambda sc, n, dt: GranucolReplay(sc, n, stop_checks=False),
+    "granucol_copy": lambda sc, n, dt: GranucolReplay(sc, n),
 }
 REPLAY_PHASES = (0, 5000, 15000)
 
@@ -297,10 +324,14 @@ def _scene_units(scene, n=0):
     return bench.scene(n, scene)
 
 
-def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, n=0, clock=None):
+def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, n=0, clock=None,
+           settle=0):
     """Every variant in this process, replayed from snapshots (see the module's docstring).
     Returns {variant: {"least": [time per phase], "rate": particle-steps/s, "ratio": summed
-    least time of the probe over the variant's}}; all codes use granucol's dt."""
+    least time of the probe over the variant's}}; all codes use granucol's dt. settle > 0:
+    after `rounds` rounds, go on (up to 3 x rounds) until no variant's summed least time has
+    fallen by more than 1 % for `settle` rounds in a row (a slow spell of the machine can last
+    minutes, and the least times only converge once it is over)."""
     import numba
     numba.set_num_threads(threads)
     if clock is None:
@@ -318,22 +349,32 @@ def replay(names, threads, steps, rounds, phases=REPLAY_PHASES, scene=SCENE, n=0
             snaps[name].append(rp.snapshot())
         print(f"[ablation] {name}: snapshots at {list(phases)}", file=sys.stderr, flush=True)
     least = {name: np.full(len(phases), np.inf) for name in names}
-    for rnd in range(rounds):
+    quiet_rounds, rnd = 0, 0
+    rebuilds = {name: 0 for name in names}      # in the first round's replays
+    while rnd < rounds or (settle and quiet_rounds < settle and rnd < 3 * rounds):
+        before = {name: least[name].sum() for name in names}
         for name in names:
             rp = runners[name]
             for f, snap in enumerate(snaps[name]):
                 rp.restore(snap)
+                r0 = rp.rebuild_count
                 t0 = clock()
                 rp.run(steps)
                 least[name][f] = min(least[name][f], clock() - t0)
+                if rnd == 0:
+                    rebuilds[name] += rp.rebuild_count - r0
+        improved = any(least[nm].sum() < 0.99 * before[nm] for nm in names)
+        quiet_rounds = 0 if improved else quiet_rounds + 1
         print(f"[ablation] round {rnd}: " + " ".join(
             f"{nm} {runners[nm].n * steps * len(phases) / least[nm].sum():.3g}" for nm in names),
             file=sys.stderr, flush=True)
+        rnd += 1
     ref = least["probe"].sum() if "probe" in least else None
     return {name: {"least": least[name].tolist(),
                    "rate": runners[name].n * steps * len(phases) / least[name].sum(),
                    "ratio": None if ref is None else ref / least[name].sum(),
-                   "per_phase": (least["probe"] / least[name]).tolist() if ref else None}
+                   "per_phase": (least["probe"] / least[name]).tolist() if ref else None,
+                   "rebuilds_per_1000_steps": 1000.0 * rebuilds[name] / (steps * len(phases))}
             for name in names}
 
 
@@ -392,6 +433,9 @@ def main(argv=None):
                     help="all variants in one process, replayed from snapshots, least times")
     ap.add_argument("--phases", default=",".join(map(str, REPLAY_PHASES)),
                     help="--replay: snapshot points, steps after the warm-up")
+    ap.add_argument("--settle", type=int, default=0, metavar="K",
+                    help="--replay: after --rounds, go on until the least times have not "
+                         "fallen by 1 %% for K rounds (at most 3 x --rounds)")
     ap.add_argument("--n", type=int, default=0,
                     help="--replay: the scene tiled side by side to about this many disks")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -409,18 +453,19 @@ def main(argv=None):
         if "probe" not in names:
             names.insert(0, "probe")
         phases = [int(x) for x in args.phases.split(",")]
-        out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene, args.n)
-               for t in threads}
+        out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene, args.n,
+                      settle=args.settle) for t in threads}
         if args.json:
             Path(args.json).write_text(json.dumps(out, indent=1))
-        print(f"{'variant':20s} " + " ".join(f"{'rate T=' + str(t):>11s} {'/probe':>7s} {'per phase':>20s}"
-                                           for t in threads))
+        print(f"{'variant':20s} " + " ".join(f"{'rate T=' + str(t):>11s} {'/probe':>7s} {'per phase':>20s} "
+                                           f"{'rebuilds':>8s}" for t in threads))
         for name in names:
             print(f"{name:20s} " + " ".join(
                 f"{out[t][name]['rate']:11.3g} {out[t][name]['ratio']:7.3f} "
-                f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']):>20s}" for t in threads))
+                f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']):>20s} "
+                f"{out[t][name]['rebuilds_per_1000_steps']:8.2f}" for t in threads))
         print(f"phases (steps after the warm-up): {phases}; {args.steps} steps replayed from each, "
-              f"{args.rounds} rounds; least times ({'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
+              f"{args.rounds}+ rounds; least times ({'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
         return
     names = [v for v in args.variants.split(",") if v]
     if "probe" not in names:

@@ -26,6 +26,8 @@ Variants:
   zero_stores  open_zero and closed_zero: every pair stores a zero rolling loss
   no_pair_store  the pair kernel stores no rolling loss (the gather still reads the record)
   no_gather_read  the gather reads no pair's rolling loss (the floor's rolling stays)
+  accumulate  the rolling loss added to a per-pair accumulator where it occurs (closed pairs,
+             pairs that just opened), the gather reading none: a book folded once per call
 """
 from __future__ import annotations
 
@@ -117,7 +119,21 @@ def _no_gather_read(text):
     return text.replace(old, "")
 
 
+def _accumulate(text):
+    """The rolling loss added to a per-pair accumulator where it occurs (closed pairs, and an
+    open pair that just opened) and not read by the gather: the cost of a book folded into
+    the disks once per run call (the fold itself, once per 1000 steps, is not included)."""
+    def cut(s):
+        s = s.replace(OPEN_STORE, "                    if phi != 0.0:\n                        r_lr[p] += "
+                      "rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n")
+        old = "                r_lr[p] = lr\n"
+        assert old in s, old
+        return s.replace(old, "                r_lr[p] += lr\n")
+    return _no_gather_read(_segment(text, "    def pair_forces", "    def wall_geometry", cut))
+
+
 VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books,
+            "accumulate": _accumulate,
             "zero_stores": _zero_stores, "no_pair_store": _no_pair_store,
             "no_gather_read": _no_gather_read,
             "no_division": _no_division, "no_couple": _no_couple, "open_zero": _open_zero,
