@@ -106,9 +106,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rounds", type=int, default=12)
     ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--n", type=int, default=0,
+                    help="the scene tiled side by side to about this many disks (bench.scene)")
     args = ap.parse_args()
     shared = Path(os.environ.get("GRANUCOL_SHARED", Path(__file__).resolve().parents[2] / "shared"))
-    pos, radius = bench.read_lammps_dump(shared / "scenes" / "lammps_column_N5000.txt")
+    pos, radius = bench.scene(args.n, shared / "scenes" / "lammps_column_N5000.txt")
     sim = Simulation(State.at_rest(pos, radius, side_walls=False), bench.bench_parameters())
     sim.run(200)
     k, prm, dt = sim.kernels, sim.prm, sim.params.dt

@@ -148,10 +148,12 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--skin", type=float, default=0.3)
+    ap.add_argument("--n", type=int, default=0,
+                    help="the scene tiled side by side to about this many disks (bench.scene)")
     args = ap.parse_args(argv)
     import dataclasses
     p = dataclasses.replace(bench.bench_parameters(), neighbor_skin=args.skin)
-    pos0, rad0 = bench.read_lammps_dump(SHARED / "scenes" / "lammps_column_N5000.txt")
+    pos0, rad0 = bench.scene(args.n, SHARED / "scenes" / "lammps_column_N5000.txt")
     sim = Simulation(State.at_rest(pos0, rad0, side_walls=False), p)
     sim.run(200)
     k = sim.kernels
