@@ -13,9 +13,10 @@ round; the table gives medians over rounds (and the median rates).
     python scripts/ablation.py --replay --threads 1 --rounds 15 --steps 1000
 
 --replay runs every variant in one process instead: each runs once from rest to snapshots at
-the phases (steps after the 200-step warm-up, --phases), then every round replays `--steps`
+the phases (steps after the 200-step warm-up, --phases; a snapshot is the whole state, so a
+replay is bit for bit the run and rebuilds where it did), then every round replays `--steps`
 steps from every snapshot of every variant in turn, and each variant's time at a phase is its
-least over the rounds (the machine's slow spells only ever add time: docs/performance.md,
+least over the rounds (--settle K: more rounds until they stop falling) (the machine's slow spells only ever add time: docs/performance.md,
 session 8). Ratios are summed least times against the probe's. The same work in every
 round, so the ratios hold to a few per cent where the sequential rounds above scatter by
 10-20 %.
@@ -259,7 +260,8 @@ def _frozen(value):
         return type(value)(_frozen(v) for v in value)
     if isinstance(value, dict):
         return {k: _frozen(v) for k, v in value.items()}
-    if hasattr(value, "copy") and type(value).__name__ == "State":
+    from granucol.core.simulation import State
+    if isinstance(value, State):
         return value.copy()
     return value
 
@@ -269,7 +271,7 @@ class GranucolReplay:
     run(steps) runs as a collapse does (batches of BATCH steps, with the stop checks unless
     stop_checks is False). A snapshot is the whole Simulation (its State, neighbour lists,
     history, rebuild reference), so a replay continues exactly as the run did, rebuilding
-    at the same steps; `rebuilds` counts those of the timed replays."""
+    at the same steps (rebuild_count: the Simulation's rebuilds so far)."""
 
     def __init__(self, scene, n=0, skin=None, stop_checks=True):
         import dataclasses
@@ -290,8 +292,9 @@ class GranucolReplay:
         else:
             done = 0
             while done < steps:
-                self.sim.run(min(BATCH, steps - done))
-                done += min(BATCH, steps - done)
+                b = min(BATCH, steps - done)
+                self.sim.run(b)
+                done += b
 
     def snapshot(self):
         return {k: _frozen(v) for k, v in self.sim.__dict__.items()}
@@ -448,8 +451,12 @@ def main(argv=None):
         return _child(args.child, args.steps, args.scene)
     threads = [int(t) for t in args.threads.split(",")]
     if args.replay:
-        names = [v for v in args.variants.split(",") if v in REPLAY_VARIANTS] \
+        names = [v for v in args.variants.split(",") if v] \
             if args.variants != ",".join(VARIANTS) else list(REPLAY_VARIANTS)
+        unknown = [v for v in names if v not in REPLAY_VARIANTS]
+        if unknown:
+            raise SystemExit(f"--replay: no variant {', '.join(unknown)}; these replay: "
+                             f"{', '.join(REPLAY_VARIANTS)}")
         if "probe" not in names:
             names.insert(0, "probe")
         phases = [int(x) for x in args.phases.split(",")]
