@@ -273,7 +273,7 @@ class GranucolReplay:
     history, rebuild reference), so a replay continues exactly as the run did, rebuilding
     at the same steps (rebuild_count: the Simulation's rebuilds so far)."""
 
-    def __init__(self, scene, n=0, skin=None, stop_checks=True):
+    def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None):
         import dataclasses
         from granucol.checks import bench
         from granucol.core.simulation import Simulation, State
@@ -282,7 +282,8 @@ class GranucolReplay:
             self.params = dataclasses.replace(self.params, neighbor_skin=skin)
         pos, radius = _scene_units(scene, n)
         self.Simulation, self.stop_checks, self.bench = Simulation, stop_checks, bench
-        self.sim = Simulation(State.at_rest(pos, radius, side_walls=False), self.params)
+        kw = {} if options is None else {"kernel_options": options}
+        self.sim = Simulation(State.at_rest(pos, radius, side_walls=False), self.params, **kw)
         self.n = self.sim.state.n
         self.dt = self.params.dt
 
@@ -317,6 +318,7 @@ REPLAY_VARIANTS = {
     "granucol_skin01": lambda sc, n, dt: GranucolReplay(sc, n, skin=0.1),
     "granucol_nochecks": lambda sc, n, dt: GranucolReplay(sc, n, stop_checks=False),
     "granucol_copy": lambda sc, n, dt: GranucolReplay(sc, n),
+    "granucol_index32": lambda sc, n, dt: GranucolReplay(sc, n, options=dict(index32=True)),
 }
 REPLAY_PHASES = (0, 5000, 15000)
 
