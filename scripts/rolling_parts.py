@@ -56,20 +56,15 @@ def _no_gather(text):
     return out.replace("    def make_gather", "    ROLL_IN_GATHER = False\n\n    def make_gather", 1)
 
 
-def _no_books(text):
-    open_store = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
-                  "                        if phi != 0.0 else 0.0\n")
-    closed_store = "                r_lr[p] = lr\n"
-
-    def cut(s):
-        for line in (open_store, closed_store):
-            assert line in s, line
-            s = s.replace(line, "")
-        return s
-    return _segment(_no_gather(text), "    def pair_forces", "    def wall_geometry", cut)
+# the pair kernel's two stores of the rolling loss: an open pair's (its opening loss) and a
+# closed pair's
+OPEN_STORE = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
+              "                        if phi != 0.0 else 0.0\n")
+CLOSED_STORE = "                r_lr[p] = lr\n"
 
 
 def _pair_closed(text, old, new):
+    """text with `old` replaced by `new` inside pair_forces."""
     def cut(s):
         assert old in s, old
         return s.replace(old, new)
@@ -88,16 +83,12 @@ def _no_couple(text):
     return _pair_closed(text, ROLLING_CALL, "                m_roll, lr, hr = 0.0, 0.0, h_r[p]\n")
 
 
-OPEN_STORE = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
-              "                        if phi != 0.0 else 0.0\n")
-
-
 def _open_zero(text):
     return _pair_closed(text, OPEN_STORE, "                    r_lr[p] = 0.0\n")
 
 
 def _closed_zero(text):
-    return _pair_closed(text, "                r_lr[p] = lr\n", "                r_lr[p] = 0.0\n")
+    return _pair_closed(text, CLOSED_STORE, "                r_lr[p] = 0.0\n")
 
 
 def _zero_stores(text):
@@ -105,12 +96,11 @@ def _zero_stores(text):
 
 
 def _no_pair_store(text):
-    def cut(s):
-        for line in (OPEN_STORE, "                r_lr[p] = lr\n"):
-            assert line in s, line
-            s = s.replace(line, "")
-        return s
-    return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
+    return _pair_closed(_pair_closed(text, OPEN_STORE, ""), CLOSED_STORE, "")
+
+
+def _no_books(text):
+    return _no_pair_store(_no_gather(text))
 
 
 def _no_gather_read(text):
@@ -126,9 +116,8 @@ def _accumulate(text):
     def cut(s):
         s = s.replace(OPEN_STORE, "                    if phi != 0.0:\n                        r_lr[p] += "
                       "rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n")
-        old = "                r_lr[p] = lr\n"
-        assert old in s, old
-        return s.replace(old, "                r_lr[p] += lr\n")
+        assert CLOSED_STORE in s, CLOSED_STORE
+        return s.replace(CLOSED_STORE, "                r_lr[p] += lr\n")
     return _no_gather_read(_segment(text, "    def pair_forces", "    def wall_geometry", cut))
 
 
@@ -149,12 +138,13 @@ print(json.dumps([v["relative_to_first"] for v in d["variants"]] + [d["variants"
 """
 
 
-def make_tree(base: Path, name: str, source: Path = ROOT) -> Path:
-    """A copy of source's granucol package with the edit of variant `name` (a name not in
-    VARIANTS: the package as it is, for --checkout)."""
+def make_tree(base: Path, name: str, source: Path = None) -> Path:
+    """A copy of this checkout's granucol package with the edit of variant `name`, or (source
+    given: --checkout) of source's package as it is."""
     dest = base / name
-    shutil.copytree(source / "granucol", dest / "granucol", ignore=shutil.ignore_patterns("__pycache__"))
-    if name in VARIANTS:
+    shutil.copytree((source or ROOT) / "granucol", dest / "granucol",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    if source is None:
         step = dest / "granucol" / "kernels" / "step.py"
         text = step.read_text()
         new = VARIANTS[name](text)
