@@ -150,6 +150,9 @@ def main(argv=None):
     ap.add_argument("--skin", type=float, default=0.3)
     ap.add_argument("--n", type=int, default=0,
                     help="the scene tiled side by side to about this many disks (bench.scene)")
+    ap.add_argument("--probe-order", choices=("granucol", "own"), default="granucol",
+                    help="the probe's disks in granucol's slot order, or in its own (one "
+                         "lexsort by cell row, as probe.py)")
     args = ap.parse_args(argv)
     import dataclasses
     p = dataclasses.replace(bench.bench_parameters(), neighbor_skin=args.skin)
@@ -201,6 +204,11 @@ def main(argv=None):
     x, y, vx, vy, w = (a.copy() for a in disks[:5])
     r = radius.copy()
     cs = 2 * r.max() + args.skin
+    p_inv_mass, p_inv_inertia = inv_mass, inv_inertia
+    if args.probe_order == "own":
+        order = np.lexsort((np.floor((x - x.min()) / cs), np.floor((y - y.min()) / cs)))
+        x, y, vx, vy, w, r = (a[order].copy() for a in (x, y, vx, vy, w, r))
+        p_inv_mass, p_inv_inertia = inv_mass[order].copy(), inv_inertia[order].copy()
     st = pr.rebuild(x, y, r, args.skin, cs, np.zeros(n + 1, np.int64), np.zeros(0, np.int64),
                     np.zeros(0), np.zeros(0))
     pprm = np.array([dt, p.kappa_loading, p.kappa_unloading, p.kappa_tangential, p.friction,
@@ -209,7 +217,7 @@ def main(argv=None):
     z = [np.zeros(n) for _ in range(5)]
     x0, y0 = x.copy(), y.copy()
     runs["probe"] = (lambda: pr.pair_forces(x, y, vx, vy, w, r, st[3], st[4], st[5], st[6], *pf, pprm),
-                     lambda: pr.gather_integrate(x, y, vx, vy, w, r, inv_mass, inv_inertia, st[0],
+                     lambda: pr.gather_integrate(x, y, vx, vy, w, r, p_inv_mass, p_inv_inertia, st[0],
                                                  st[1], *pf, *z, x0, y0, pprm, True))
     for a, b in runs.values():          # compile, and 50 steps of each
         for _ in range(50):
