@@ -119,56 +119,25 @@ def probe_on(pos, radius, dt, steps, skin=0.1, chunk=BATCH, warm=200, repeats=1,
     """The probe's step (fused mode) on disks given in granucol's internal units (pos [N, 2],
     radius [N] in d; mass (2r)^2, g = 1, kL* = 7e5, kU = kL/0.75^2, kT = 2/7 kL, mu = 0.57,
     floor at y = 0), with the time step dt given (granucol's, so that all codes rebuild at the
-    same pace), one-time spatial sort as in probe.py. Returns the particle-steps per second of
-    each of `repeats` timed runs of `steps` steps (clock: wall time by default) and the
-    rebuild count."""
-    import granucol  # noqa: F401  (the TBB layer, as for granucol)
-    pr = _probe_module()
-    x, y, r = pos[:, 0].copy(), pos[:, 1].copy(), radius.copy()
-    n = r.size
-    cs = 2.0 * r.max() + skin
-    cx = np.floor((x - x.min()) / cs).astype(np.int64)
-    cy = np.floor((y - y.min()) / cs).astype(np.int64)
-    order = np.lexsort((cx, cy))
-    x, y, r = x[order].copy(), y[order].copy(), r[order].copy()
-    m = (2.0 * r) ** 2
-    kL = 7.0e5
-    prm = np.array([dt, kL, kL / 0.75 ** 2, 2.0 / 7.0 * kL, 0.57, 1.0, skin, cs])
-    invm, invI = 1.0 / m, 1.0 / (0.5 * m * r ** 2)
-    z = lambda: np.zeros(n)  # noqa: E731
-    vx, vy, w, fx, fy, tq, wxi, wdm = z(), z(), z(), z(), z(), z(), z(), z()
-    x0, y0 = x.copy(), y.copy()
-    st = pr.rebuild(x, y, r, skin, cs, np.zeros(n + 1, np.int64), np.zeros(0, np.int64),
-                    np.zeros(0), np.zeros(0))
-    nstart, gk, hstart, pi, pj, xi, dm = st
-    pfx, pfy, pft = np.empty(pi.size), np.empty(pi.size), np.empty(pi.size)
-    pr.pair_forces(x, y, vx, vy, w, r, pi, pj, xi, dm, pfx, pfy, pft, prm)
-    pr.gather_wall(y, vx, w, r, nstart, gk, pfx, pfy, pft, wxi, wdm, fx, fy, tq, prm)
-    timers, counters = np.zeros(4, np.int64), np.zeros(2, np.int64)
-    state = (nstart, gk, hstart, pi, pj, xi, dm, pfx, pfy, pft)
-
-    def call(ns):
-        nonlocal state
-        state = pr.run_steps(ns, False, x, y, vx, vy, w, r, invm, invI, fx, fy, tq, x0, y0,
-                             wxi, wdm, *state, prm, timers, counters)
-
-    call(warm)
-    counters[:] = 0
+    same pace), one-time spatial sort as in probe.py (ProbeReplay). Returns the particle-steps
+    per second of each of `repeats` timed runs of `steps` steps in calls of `chunk` steps
+    (clock: wall time by default) and the rebuild count."""
+    pr = ProbeReplay(pos, radius, dt, skin)
+    pr.run(warm, chunk)
+    pr.counters[:] = 0
     rates = []
     for _ in range(repeats):
-        done, t0 = 0, clock()
-        while done < steps:
-            ns = min(chunk, steps - done)
-            call(ns)
-            done += ns
-        rates.append(n * steps / (clock() - t0))
-    return dict(rates=rates, rebuilds=int(counters[0]), pairs_per_disk=counters[1] / (steps * repeats) / n)
+        t0 = clock()
+        pr.run(steps, chunk)
+        rates.append(pr.n * steps / (clock() - t0))
+    return dict(rates=rates, rebuilds=pr.rebuild_count,
+                pairs_per_disk=pr.counters[1] / (steps * repeats) / pr.n)
 
 
 class ProbeReplay:
     """The probe's step (fused mode) on the shared scene in granucol's units and time step, as
-    probe_on sets it up, that can keep snapshots of its whole state and replay from them.
-    run(steps) advances in calls of BATCH steps."""
+    probe.main sets it up, that can keep snapshots of its whole state and replay from them.
+    run(steps, chunk) advances in calls of `chunk` steps."""
 
     def __init__(self, pos, radius, dt, skin=0.1):
         import granucol  # noqa: F401  (the TBB layer, as for granucol)
@@ -194,11 +163,11 @@ class ProbeReplay:
         pr.gather_wall(y, vx, w, r, nstart, gk, pfx, pfy, pft, wxi, wdm, fx, fy, tq, self.prm)
         self.timers, self.counters = np.zeros(4, np.int64), np.zeros(2, np.int64)
 
-    def run(self, steps):
+    def run(self, steps, chunk=BATCH):
         x, y, vx, vy, w, fx, fy, tq, x0, y0, wxi, wdm = self.disks
         done = 0
         while done < steps:
-            ns = min(BATCH, steps - done)
+            ns = min(chunk, steps - done)
             self.lists = list(self.pr.run_steps(ns, False, x, y, vx, vy, w, self.r, self.invm,
                                                 self.invI, fx, fy, tq, x0, y0, wxi, wdm,
                                                 *self.lists, self.prm, self.timers,
