@@ -43,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+import kernel_edits
+
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("GRANUCOL_SHARED", ROOT.parent / "shared"))   # ../shared beside the repository
 PROBE = SHARED / "ceiling" / "probe.py"
@@ -229,10 +231,15 @@ def _frozen(value):
         return type(value)(_frozen(v) for v in value)
     if isinstance(value, dict):
         return {k: _frozen(v) for k, v in value.items()}
-    from granucol.core.simulation import State
-    if isinstance(value, State):
+    if type(value).__name__ == "State":      # granucol's, or an edited copy's (kernel_edits)
         return value.copy()
     return value
+
+
+def _slots_in_id_order(sim):
+    """Simulation._reorder for the variants *_id_slots: the slots kept in persistent-id order
+    at every rebuild instead of linked-cell order."""
+    sim._permute(np.argsort(sim.ids, kind="stable"))
 
 
 class GranucolReplay:
@@ -242,14 +249,20 @@ class GranucolReplay:
     history, rebuild reference), so a replay continues exactly as the run did, rebuilding
     at the same steps (rebuild_count: the Simulation's rebuilds so far)."""
 
-    def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None):
+    def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None, edit=None,
+                 file_ids=False, id_slots=False):
         import dataclasses
-        from granucol.checks import bench
-        from granucol.core.simulation import Simulation, State
+        import importlib
+        pkg = "granucol" if edit is None else kernel_edits.package(edit).__name__
+        bench = importlib.import_module(f"{pkg}.checks.bench")
+        sim_module = importlib.import_module(f"{pkg}.core.simulation")
+        Simulation, State = sim_module.Simulation, sim_module.State
         self.params = bench.bench_parameters()
         if skin is not None:
             self.params = dataclasses.replace(self.params, neighbor_skin=skin)
-        pos, radius = _scene_units(scene, n)
+        pos, radius = _scene_units(scene, n, file_ids)
+        if id_slots:
+            Simulation = type("SlotsInIdOrder", (Simulation,), {"_reorder": _slots_in_id_order})
         self.Simulation, self.stop_checks, self.bench = Simulation, stop_checks, bench
         kw = {} if options is None else {"kernel_options": options}
         self.sim = Simulation(State.at_rest(pos, radius, side_walls=False), self.params, **kw)
@@ -288,13 +301,23 @@ REPLAY_VARIANTS = {
     "granucol_nochecks": lambda sc, n, dt: GranucolReplay(sc, n, stop_checks=False),
     "granucol_copy": lambda sc, n, dt: GranucolReplay(sc, n),
     "granucol_index32": lambda sc, n, dt: GranucolReplay(sc, n, options=dict(index32=True)),
+    "granucol_file_ids": lambda sc, n, dt: GranucolReplay(sc, n, file_ids=True),
+    "granucol_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, id_slots=True),
+    "granucol_skin01_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, skin=0.1, id_slots=True),
+    # granucol with its step kernels edited (scripts/kernel_edits.py)
+    **{f"granucol_{e}": (lambda e: lambda sc, n, dt: GranucolReplay(sc, n, edit=e))(e)
+       for e in kernel_edits.EDITS},
 }
 REPLAY_PHASES = (0, 5000, 15000)
 
 
-def _scene_units(scene, n=0):
-    """(pos [N, 2], radius [N]) in d of the scene, tiled to about n disks (bench.scene)."""
+def _scene_units(scene, n=0, file_ids=False):
+    """(pos [N, 2], radius [N]) in d of the scene, tiled to about n disks (bench.scene:
+    numbered in cell order; file_ids: in the order of the file's ids, tiled copy by copy)."""
     from granucol.checks import bench
+    if file_ids:
+        pos, radius = bench.read_lammps_dump(scene)
+        return bench.tile(pos, radius, max(int(round(n / pos.shape[0])), 1) if n else 1)
     return bench.scene(n, scene)
 
 
@@ -410,6 +433,9 @@ def main(argv=None):
     ap.add_argument("--settle", type=int, default=0, metavar="K",
                     help="--replay: after --rounds, go on until the least times have not "
                          "fallen by 1 %% for K rounds (at most 3 x --rounds)")
+    ap.add_argument("--wall", action="store_true",
+                    help="--replay: wall time at every thread count (default: CPU time at one "
+                         "thread, which a busy machine disturbs less); for 1 -> 2 thread ratios")
     ap.add_argument("--n", type=int, default=0,
                     help="--replay: the scene tiled side by side to about this many disks")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -431,8 +457,9 @@ def main(argv=None):
         if "probe" not in names:
             names.insert(0, "probe")
         phases = [int(x) for x in args.phases.split(",")]
+        clock = time.perf_counter if args.wall else None
         out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene, args.n,
-                      settle=args.settle) for t in threads}
+                      clock=clock, settle=args.settle) for t in threads}
         if args.json:
             Path(args.json).write_text(json.dumps(out, indent=1))
         print(f"{'variant':20s} " + " ".join(f"{'rate T=' + str(t):>11s} {'/probe':>7s} {'per phase':>20s} "
@@ -443,7 +470,11 @@ def main(argv=None):
                 f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']):>20s} "
                 f"{out[t][name]['rebuilds_per_1000_steps']:8.2f}" for t in threads))
         print(f"phases (steps after the warm-up): {phases}; {args.steps} steps replayed from each, "
-              f"{args.rounds}+ rounds; least times ({'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
+              f"{args.rounds}+ rounds; least times ({'wall' if args.wall else 'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
+        if len(threads) > 1 and args.wall:
+            print("speed-up over the first thread count: " + " ".join(
+                f"{name} " + "/".join(f"{out[t][name]['rate'] / out[threads[0]][name]['rate']:.2f}"
+                                      for t in threads[1:]) for name in names))
         return
     names = [v for v in args.variants.split(",") if v]
     if "probe" not in names:

@@ -357,8 +357,12 @@ class Simulation:
     def _reorder(self):
         """Sort the slots by linked cell (locality); results do not depend on it."""
         d = self.slots
-        perm = neighbors.spatial_order(np.ascontiguousarray(d["pos"].T), d["radius"],
-                                       self.params.neighbor_skin)
+        self._permute(neighbors.spatial_order(np.ascontiguousarray(d["pos"].T), d["radius"],
+                                              self.params.neighbor_skin))
+
+    def _permute(self, perm):
+        """Put the slots in the order perm [N] (slot k takes old slot perm[k])."""
+        d = self.slots
         for name in SLOT_ARRAYS:
             d[name] = np.ascontiguousarray(np.take(d[name], perm, axis=_axis(name)))
         n, h = self.ids.size, self.model.width

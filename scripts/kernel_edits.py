@@ -1,0 +1,78 @@
+"""granucol with its step kernels edited, importable beside granucol in one process (for
+ablation.py --replay: every variant replayed in the same process as the probe and granucol).
+
+package(edit) copies this checkout's granucol package into a temporary folder as
+``granucol_<edit>`` (every import of granucol renamed, kernels/step.py edited as below) and
+imports it. Each edit is a measurement, not a model: some give wrong energy books or other
+lever arms; all run the same steps and rebuild at the same pace as granucol.
+
+Edits (of kernels/step.py; an AssertionError names a line that is no longer there):
+  no_pair_books  the pair kernel stores no normal or tangential loss and the gather reads none
+                 (the wall contacts' losses are still booked into diss_n, diss_t)
+  no_books       no_pair_books, and the gather keeps no per-disk books at all (no read-modify-
+                 write of diss_n, diss_t)
+  one_torque     the probe's torque record: one slot per pair (F_t), each disk's torque its
+                 radius times the sum (lever arm r instead of r - delta/2: other dynamics at
+                 round-off, the same work as the probe)
+"""
+from __future__ import annotations
+
+import importlib
+import re
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+_TMP = None
+
+
+def _cut(text, old, new, count=1):
+    assert text.count(old) == count, (old, text.count(old))
+    return text.replace(old, new)
+
+
+def _no_pair_books(text):
+    text = _cut(text, "                lt = tangential_stored(ct, h_t[p])\n", "")
+    text = _cut(text, "                r_ln[p] = 0.0\n                r_lt[p] = lt\n", "")
+    text = _cut(text, "            r_ln[p] = ln\n            r_lt[p] = lt\n", "")
+    return _cut(text, "                        en += r_ln[p]\n                        et += r_lt[p]\n", "")
+
+
+def _no_books(text):
+    text = _no_pair_books(text)
+    return _cut(text, "                diss_n[i] += en\n                diss_t[i] += et\n", "")
+
+
+def _one_torque(text):
+    text = _cut(text, "                r_ti[p] = li * ft\n                r_tj[p] = lj * ft\n",
+                "                r_ti[p] = ft\n")
+    text = _cut(text, "                r_tj[p] = 0.0\n", "")
+    text = _cut(text, "                        tq += r_tj[p]\n", "                        tq += r_ti[p]\n")
+    return _cut(text, "                r = radius[i]\n", "                r = radius[i]\n                tq *= r\n")
+
+
+EDITS = {"no_pair_books": _no_pair_books, "no_books": _no_books, "one_torque": _one_torque}
+
+
+def package(edit: str):
+    """The module granucol_<edit>: this checkout's package with kernels/step.py edited."""
+    global _TMP
+    name = f"granucol_{edit}"
+    if name in sys.modules:
+        return sys.modules[name]
+    if _TMP is None:
+        _TMP = tempfile.TemporaryDirectory(prefix="granucol_edits_")
+        sys.path.insert(0, _TMP.name)
+    dest = Path(_TMP.name) / name
+    shutil.copytree(ROOT / "granucol", dest, ignore=shutil.ignore_patterns("__pycache__"))
+    for f in dest.rglob("*.py"):
+        text = f.read_text()
+        new = re.sub(r"\bgranucol(?=[.\s])", name, text)
+        if f.relative_to(dest).as_posix() == "kernels/step.py":
+            edited = EDITS[edit](new)
+            assert edited != new, edit
+            new = edited
+        f.write_text(new)
+    return importlib.import_module(name)
