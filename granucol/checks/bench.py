@@ -6,6 +6,8 @@ once by ``prepare`` (a few minutes for 5000) and cached under ~/.cache/granucol/
 scenes are k copies of the 5000-disk column side by side (a ~ 3/k, the same packing and
 contacts per disk). Or any settled state read from a LAMMPS text dump (``ITEM: ATOMS id
 radius mass x y``, SI units; lengths scaled by the mean diameter), tiled the same way.
+Every scene's disks are numbered in cell order, row by row from the floor (in_cell_order), as
+prepare numbers its columns and as the probe sorts its scene.
 ``floor="glued"``: the column prepared on the default glued floor (core/floor.py; up to
 BASE_MAX disks, cached beside the flat ones), its fixed disks in the scene; rates count the
 column's disks only, so that the two floors compare per moving disk.
@@ -34,6 +36,7 @@ import numpy as np
 from granucol.core.model import ModelParameters, collision_time
 from granucol.pipeline.packing import read_lammps_dump  # noqa: F401 - the scene reader lives with the packings
 from granucol.core.simulation import Simulation, State
+from granucol.kernels.cells import spatial_order
 
 STIFFNESS = 7.0e5
 DT_FRACTION = 1 / 50
@@ -89,16 +92,27 @@ def bench_parameters() -> ModelParameters:
 
 def scene(n: int, source=None) -> tuple[np.ndarray, np.ndarray]:
     """(pos, radius) of about n disks: a settled column of n (up to BASE_MAX) disks, or k
-    copies of the BASE_MAX column side by side (of `source`, if given, with k = n / its N)."""
+    copies of the BASE_MAX column side by side (of `source`, if given, with k = n / its N);
+    numbered in cell order (in_cell_order)."""
     if source is not None:
         pos, radius = read_lammps_dump(source)
         k = max(int(round(n / pos.shape[0])), 1) if n else 1
-        return tile(pos, radius, k)
+        return in_cell_order(*tile(pos, radius, k))
     if n <= BASE_MAX:
         st = base_column(n)
-        return st.pos, st.radius
+        return in_cell_order(st.pos, st.radius)
     st = base_column(BASE_MAX)
-    return tile(st.pos, st.radius, max(int(round(n / BASE_MAX)), 1))
+    return in_cell_order(*tile(st.pos, st.radius, max(int(round(n / BASE_MAX)), 1)))
+
+
+def in_cell_order(pos, radius) -> tuple[np.ndarray, np.ndarray]:
+    """The disks renumbered row by row of linked cells, from the floor up (as prepare's
+    placement numbers a column, and as the probe sorts its scene once). A pair belongs to its
+    disk of smaller id and every disk sums its partners in id order, so ids that follow space
+    keep the step's reads local; a LAMMPS dump's ids, random across the column, cost 1.06x at
+    N = 5000 and 1.26x at 1e6 (docs/performance.md, session 10)."""
+    order = spatial_order(pos, radius, bench_parameters().neighbor_skin)
+    return pos[order].copy(), radius[order].copy()
 
 
 def scene_state(n: int, source=None, floor: str = "flat") -> State:
