@@ -21,6 +21,13 @@ session 8). Ratios are summed least times against the probe's. The same work in 
 round, so the ratios hold to a few per cent where the sequential rounds above scatter by
 10-20 %.
 
+Replay variants (REPLAY_VARIANTS): the probe at its skin and at granucol's; granucol as the
+bench runs it (the scene numbered in cell order), a second copy, at skin 0.1 d, without the
+stop checks, with 32-bit indices, with the scene in its file's id order (file_ids), with its
+slots kept in id order at rebuilds (id_slots), and with its step kernels edited
+(scripts/kernel_edits.py: no_books, no_pair_books, one_torque). --wall: wall time at every
+thread count, and the 1 -> 2 thread ratios.
+
 Per-kernel times: scripts/step_prototype.py, pair_variants.py and gather_parts.py (timed while
 the column evolves; this script's former --kernels timed frozen positions, which misleads).
 
