@@ -1,9 +1,10 @@
 """granucol with its step kernels edited, importable beside granucol in one process (for
 ablation.py --replay: every variant replayed in the same process as the probe and granucol).
 
-package(edit) copies this checkout's granucol package into a temporary folder as
-``granucol_<edit>`` (every import of granucol renamed, kernels/step.py edited as below) and
-imports it. Each edit is a measurement, not a model: some give wrong energy books or other
+package(edit) copies this checkout's granucol package as ``granucol_<edit>`` (every import
+of granucol renamed, kernels/step.py edited as below) into one folder of the temporary
+directory, rewriting only the files that changed (so numba's cache of the kernels is reused,
+not grown), and imports it. Each edit is a measurement, not a model: some give wrong energy books or other
 lever arms; all run the same steps and rebuild at the same pace as granucol.
 
 Edits (of kernels/step.py; an AssertionError names a line that is no longer there):
@@ -13,19 +14,19 @@ Edits (of kernels/step.py; an AssertionError names a line that is no longer ther
                  write of diss_n, diss_t)
   one_torque     the probe's torque record: one slot per pair (F_t), each disk's torque its
                  radius times the sum (lever arm r instead of r - delta/2: other dynamics at
-                 round-off, the same work as the probe)
+                 round-off, the same work as the probe; the two-law kernels only: with a
+                 rolling law the couple would be wrong)
 """
 from __future__ import annotations
 
 import importlib
 import re
-import shutil
 import sys
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-_TMP = None
+HOME = Path(tempfile.gettempdir()) / "granucol_kernel_edits"
 
 
 def _cut(text, old, new, count=1):
@@ -58,21 +59,24 @@ EDITS = {"no_pair_books": _no_pair_books, "no_books": _no_books, "one_torque": _
 
 def package(edit: str):
     """The module granucol_<edit>: this checkout's package with kernels/step.py edited."""
-    global _TMP
     name = f"granucol_{edit}"
     if name in sys.modules:
         return sys.modules[name]
-    if _TMP is None:
-        _TMP = tempfile.TemporaryDirectory(prefix="granucol_edits_")
-        sys.path.insert(0, _TMP.name)
-    dest = Path(_TMP.name) / name
-    shutil.copytree(ROOT / "granucol", dest, ignore=shutil.ignore_patterns("__pycache__"))
-    for f in dest.rglob("*.py"):
-        text = f.read_text()
-        new = re.sub(r"\bgranucol(?=[.\s])", name, text)
-        if f.relative_to(dest).as_posix() == "kernels/step.py":
+    if str(HOME) not in sys.path:
+        sys.path.insert(0, str(HOME))
+    dest, src = HOME / name, ROOT / "granucol"
+    wanted = {f.relative_to(src) for f in src.rglob("*.py")}
+    for f in dest.rglob("*.py"):             # files the package no longer has
+        if f.relative_to(dest) not in wanted:
+            f.unlink()
+    for rel in wanted:
+        new = re.sub(r"\bgranucol(?=[.\s])", name, (src / rel).read_text())
+        if rel.as_posix() == "kernels/step.py":
             edited = EDITS[edit](new)
             assert edited != new, edit
             new = edited
-        f.write_text(new)
+        out = dest / rel
+        if not out.exists() or out.read_text() != new:   # unchanged files keep their cache
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_text(new)
     return importlib.import_module(name)
