@@ -24,7 +24,8 @@ round, so the ratios hold to a few per cent where the sequential rounds above sc
 Replay variants (REPLAY_VARIANTS): the probe at its skin and at granucol's; granucol as the
 bench runs it (the scene numbered in cell order), a second copy, at skin 0.1 d, without the
 stop checks, with 32-bit indices, with the scene in its file's id order (file_ids), with its
-slots kept in id order at rebuilds (id_slots), and with its step kernels edited
+slots kept in id order at rebuilds (id_slots), with ids by rows 0.85 d high as a prepared
+column has them (rows085), and with its step kernels edited
 (scripts/kernel_edits.py: no_books, no_pair_books, one_torque). --wall: wall time at every
 thread count, and the 1 -> 2 thread ratios.
 
@@ -257,7 +258,7 @@ class GranucolReplay:
     at the same steps (rebuild_count: the Simulation's rebuilds so far)."""
 
     def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None, edit=None,
-                 file_ids=False, id_slots=False):
+                 file_ids=False, id_slots=False, id_rows=None):
         import dataclasses
         import importlib
         pkg = "granucol" if edit is None else kernel_edits.package(edit).__name__
@@ -268,6 +269,9 @@ class GranucolReplay:
         if skin is not None:
             self.params = dataclasses.replace(self.params, neighbor_skin=skin)
         pos, radius = _scene_units(scene, n, file_ids)
+        if id_rows:     # ids by rows id_rows d high, left to right (as a settled placement)
+            order = np.lexsort((pos[:, 0], np.floor(pos[:, 1] / id_rows)))
+            pos, radius = pos[order].copy(), radius[order].copy()
         if id_slots:
             Simulation = type("SlotsInIdOrder", (Simulation,), {"_reorder": _slots_in_id_order})
         self.Simulation, self.stop_checks, self.bench = Simulation, stop_checks, bench
@@ -311,6 +315,9 @@ REPLAY_VARIANTS = {
     "granucol_file_ids": lambda sc, n, dt: GranucolReplay(sc, n, file_ids=True),
     "granucol_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, id_slots=True),
     "granucol_skin01_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, skin=0.1, id_slots=True),
+    # ids by rows 0.85 d high: a prepared column's numbering (placement rows of 1.27 d, settled)
+    "granucol_rows085": lambda sc, n, dt: GranucolReplay(sc, n, id_rows=0.85),
+    "granucol_rows085_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, id_rows=0.85, id_slots=True),
     # granucol with its step kernels edited (scripts/kernel_edits.py)
     **{f"granucol_{e}": (lambda e: lambda sc, n, dt: GranucolReplay(sc, n, edit=e))(e)
        for e in kernel_edits.EDITS},
