@@ -26,7 +26,7 @@ bench runs it (the scene numbered in cell order), a second copy, at skin 0.1 d, 
 stop checks, with 32-bit indices, with the scene in its file's id order (file_ids), with its
 slots kept in id order at rebuilds (id_slots), with ids by rows 0.85 d high as a prepared
 column has them (rows085), and with its step kernels edited
-(scripts/kernel_edits.py: no_books, no_pair_books, one_torque). --wall: wall time at every
+(scripts/kernel_edits.py: no_books, no_pair_books, one_torque, full_floor). --wall: wall time at every
 thread count, and the 1 -> 2 thread ratios.
 
 Per-kernel times: scripts/step_prototype.py, pair_variants.py and gather_parts.py (timed while

@@ -117,7 +117,7 @@ def main():
     disks, lists, contacts, books = sim._tuples()
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     nbr_start, nbr_split, nbr_pair, pi, pj = lists
-    side, hw = contacts[6:]
+    side, hw, reach = contacts[6:]
 
     def fresh():
         c = lambda a: a.copy()  # noqa: E731
@@ -140,7 +140,7 @@ def main():
 
         def b(s=s, w_n=w_n, w_t=w_t, w_r=w_r, gather=gather, entries=entries):
             gather(*s["disks"][:5], radius, mass, inv_mass, inv_inertia, nbr_start, nbr_split,
-                   entries, *s["rec"], w_n, w_t, w_r, side, hw, prm, dt, *s["disks"][5:],
+                   entries, *s["rec"], w_n, w_t, w_r, side, hw, reach, prm, dt, *s["disks"][5:],
                    *s["diss"], KICK_DRIFT, ref_x, ref_y, s["d2"])
         runs[name] = (a, b)
     for a, b in runs.values():

@@ -16,6 +16,9 @@ Edits (of kernels/step.py; an AssertionError names a line that is no longer ther
                  radius times the sum (lever arm r instead of r - delta/2: other dynamics at
                  round-off, the same work as the probe; the two-law kernels only: with a
                  rolling law the couple would be wrong)
+  full_floor     the collapse's gather takes the floor into account for every disk, not only
+                 for the slots below Simulation._floor_reach (the code before session 11; the
+                 same bits)
 """
 from __future__ import annotations
 
@@ -54,7 +57,13 @@ def _one_torque(text):
     return _cut(text, "                r = radius[i]\n", "                r = radius[i]\n                tq *= r\n")
 
 
-EDITS = {"no_pair_books": _no_pair_books, "no_books": _no_books, "one_torque": _one_torque}
+def _full_floor(text):
+    return _cut(text, "n_walls_i = (1 if i < floor_reach else 0) if HOT else n_walls",
+                "n_walls_i = n_walls")
+
+
+EDITS = {"no_pair_books": _no_pair_books, "no_books": _no_books, "one_torque": _one_torque,
+         "full_floor": _full_floor}
 
 
 def package(edit: str):

@@ -172,12 +172,12 @@ def main(argv=None):
 
     def fresh():
         c = lambda a: a.copy()  # noqa: E731
-        h_n, h_t, h_r, w_n, w_t, w_r, side, hw = contacts
+        h_n, h_t, h_r, w_n, w_t, w_r, side, hw, _ = contacts
         return dict(disks=[c(a) for a in disks[:8]], h_n=c(h_n), h_t=c(h_t), w_n=c(w_n),
                     w_t=c(w_t), rec=[np.zeros(pi.size) for _ in range(7)], dn=c(books[7]),
                     dtn=c(books[8]), dr=c(books[9]), d2=np.zeros(n))
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
-    h_r, w_r, side, hw = contacts[2], contacts[5], contacts[6], contacts[7]
+    h_r, w_r, side, hw, reach = contacts[2], contacts[5], contacts[6], contacts[7], contacts[8]
 
     def stepper(fn, s, one_torque):
         rec = s["rec"]
@@ -193,7 +193,7 @@ def main(argv=None):
             x, y, vx, vy, omega, fx, fy, torque = s["disks"]
             k.gather_hot(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
                          nbr_split, nbr_pair, rec[0], rec[1], rec[2], rtj, rec[4], rec[5],
-                         rec[6], s["w_n"], s["w_t"], w_r, side, hw, prm, dt, fx, fy, torque,
+                         rec[6], s["w_n"], s["w_t"], w_r, side, hw, reach, prm, dt, fx, fy, torque,
                          s["dn"], s["dtn"], s["dr"], KICK_DRIFT, ref_x, ref_y, s["d2"])
         return a, b
 

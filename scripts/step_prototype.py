@@ -1001,7 +1001,7 @@ def main(argv=None):
     pair_start = np.concatenate([[0], np.cumsum(nbr_start[1:] - nbr_split)]).astype(np.int64)
     dt, prm = sim.params.dt, sim.prm
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
-    h_r, w_r, side, hw = contacts[2], contacts[5], contacts[6], contacts[7]
+    h_r, w_r, side, hw, reach = contacts[2], contacts[5], contacts[6], contacts[7], contacts[8]
     two = lambda a, b: np.ascontiguousarray(np.stack([a, b], axis=1))  # noqa: E731  [N, 2]
     ref_pos = two(ref_x, ref_y)      # the prototypes' [N, 2] layout
 
@@ -1035,7 +1035,7 @@ def main(argv=None):
         def b():
             r = k.gather_hot(s["cx"], s["cy"], s["cvx"], s["cvy"], s["omega"], radius, mass,
                              inv_mass, inv_inertia, nbr_start, nbr_split, nbr_entry, *s["rec"],
-                             s["w_n"], s["w_t"], w_r, side, hw, prm, dt, s["cfx"], s["cfy"],
+                             s["w_n"], s["w_t"], w_r, side, hw, reach, prm, dt, s["cfx"], s["cfy"],
                              s["torque"], s["dn"], s["dtn"], s["dr"], KICK_DRIFT, ref_x, ref_y,
                              s["d2"])
             if s.get("checking"):

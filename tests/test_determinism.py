@@ -13,21 +13,25 @@ from conftest import jammed_box, params
 from granucol.core.simulation import Simulation, State
 import numba
 pos, vel, omega, radius = jammed_box(n=300, seed=5, half_width=10.0)
-st = State.at_rest(pos, radius, half_width=10.0, side_walls=True)
+st = State.at_rest(pos, radius, half_width=10.0, side_walls={walls})
 st.vel[:] = vel; st.omega[:] = omega
+if {full_floor}:   # the gather takes the floor into account for every disk
+    Simulation._floor_reach = lambda self: self.ids.size
 sim = Simulation(st, params(kl=2e4, skin={skin}))
 sim.run(1500)
+reach = sim._floor_reach()
 h = hashlib.sha256()
 for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.diss_fric, st.diss_hyst, st.elastic,
           st.wall_xi, st.wall_dmax, *sim.contact_rows()):
     h.update(np.ascontiguousarray(a).tobytes())
-print(json.dumps({{"hash": h.hexdigest(), "threads": numba.get_num_threads(), "rebuilds": sim.rebuilds}}))
+print(json.dumps({{"hash": h.hexdigest(), "threads": numba.get_num_threads(), "rebuilds": sim.rebuilds,
+                  "reach": reach, "n": st.n}}))
 """
 
 
-def _run(threads, skin):
+def _run(threads, skin, walls=True, full_floor=False):
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
-    code = SCRIPT.format(tests=str(Path(__file__).parent), skin=skin)
+    code = SCRIPT.format(tests=str(Path(__file__).parent), skin=skin, walls=walls, full_floor=full_floor)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True, timeout=600)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -47,3 +51,15 @@ def test_bit_identical_whatever_the_rebuild_schedule():
     assert a["rebuilds"] != b["rebuilds"]
     assert a["hash"] == b["hash"]
 
+
+
+def test_the_floor_skipped_beyond_its_reach_changes_no_bit():
+    # without side walls (a collapse's steps) the gather looks at the floor only for the first
+    # slots, the disks within half a skin of it at the last rebuild or with floor history
+    # (Simulation._floor_reach); the rest would add nothing, whatever the skin or threads
+    full = _run(1, 0.3, walls=False, full_floor=True)
+    assert full["reach"] == full["n"]
+    for threads, skin in ((1, 0.3), (2, 0.1), (2, 0.6)):
+        run = _run(threads, skin, walls=False)
+        assert 0 < run["reach"] < run["n"] // 2
+        assert run["hash"] == full["hash"], (threads, skin)

@@ -148,7 +148,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     x, y, vx, vy, omega, fx, fy, torque = (a.copy() for a in disks[:8])
     nbr_start, nbr_split, nbr_entry, pi, pj = lists
-    h_n, h_t, h_r, w_n, w_t, w_r, side, hw = contacts
+    h_n, h_t, h_r, w_n, w_t, w_r, side, hw, reach = contacts
     h_n, h_t, h_r, w_n, w_t, w_r = (a.copy() for a in (h_n, h_t, h_r, w_n, w_t, w_r))
     rec = [a.copy() for a in books[:7]]
     dn, dtn, drn, disp2 = (a.copy() for a in books[7:])
@@ -171,7 +171,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
 
     def walls_gather():
         k.gather(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                 nbr_split, nbr_entry, *rec, w_n, w_t, w_r, side, hw, sim.prm, 0.0, fx, fy,
+                 nbr_split, nbr_entry, *rec, w_n, w_t, w_r, side, hw, reach, sim.prm, 0.0, fx, fy,
                  torque, dn, dtn, drn, FORCES_ONLY, ref_x, ref_y, disp2)
 
     timings = {}

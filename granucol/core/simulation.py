@@ -440,10 +440,24 @@ class Simulation:
                  self.inv_inertia, self.ref_pos[0], self.ref_pos[1])
         h_r, w_r, r_lr = self._rolling_rows()
         contacts = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r,
-                    bool(s.side_walls), float(s.half_width))
+                    bool(s.side_walls), float(s.half_width), self._floor_reach())
         books = tuple(self._rec[:6]) + (r_lr, d["diss_hyst"], d["diss_fric"], d["diss_roll"],
                                         self.disp2)
         return disks, self._lists, contacts, books
+
+    def _floor_reach(self) -> int:
+        """1 + the last slot whose floor contact is closed or can close before the next
+        rebuild: a disk whose floor history is not zero, or that stood at the last rebuild
+        within half a skin of the floor (between rebuilds no disk moves farther than that
+        from where it stood; advance rebuilds first). The slots are sorted by rows of cells
+        from the floor up, so these are the first slots of the bottom row or two; the
+        collapse's gather skips the floor for the others (the same bits: for them it would
+        add nothing). [Recomputed for every kernel call: O(N), negligible beside a batch.]"""
+        n = self.ids.size
+        near = self.ref_pos[1] - self.slots["radius"] <= 0.5 * self.params.neighbor_skin + 1e-9
+        near |= (self.whist[:, :n] != 0.0).any(axis=0)
+        last = np.flatnonzero(near)
+        return int(last[-1]) + 1 if last.size else 0
 
     _NONE = np.zeros(0)
 

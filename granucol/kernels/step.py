@@ -215,14 +215,17 @@ def _build(model: ContactModel):
         KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
         def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
                    nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n,
-                   w_t, w_r, side_walls, half_width, prm, dt_slip, force_x, force_y, torque,
-                   diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
+                   w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x, force_y,
+                   torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
             """Force and torque on every disk (gravity, its pairs in partner order, the floor
             and, if side_walls, the walls; wall history w_n, w_t, w_r [3N], index w N + i), the
             losses booked, then by mode: FORCES_ONLY; KICK (the closing kick
             v += F/m h_close); KICK_DRIFT (that, then the opening kick of the next step and its
             drift x += v dt). Returns the largest squared displacement since the last rebuild
-            (KICK_DRIFT; 0 otherwise)."""
+            (KICK_DRIFT; 0 otherwise). floor_reach: the HOT gather takes the floor into account
+            for the slots i < floor_reach only (Simulation._floor_reach: beyond it no floor
+            contact is closed or can close before the next rebuild, so skipping them changes no
+            bit); the general gather ignores it."""
             g = prm[GRAVITY]
             dt = prm[DT]
             mu_w = prm[MU_WALL]
@@ -237,6 +240,7 @@ def _build(model: ContactModel):
             n = pos_x.size
             dmax2 = 0.0
             for i in prange(n):
+                n_walls_i = (1 if i < floor_reach else 0) if HOT else n_walls
                 fx = 0.0
                 fy = -mass[i] * g
                 tq = 0.0
@@ -261,7 +265,7 @@ def _build(model: ContactModel):
                 r = radius[i]
                 x = pos_x[i]
                 y = pos_y[i]
-                for w in range(n_walls):
+                for w in range(n_walls_i):
                     wnx, wny, delta = wall_geometry(w, x, y, r, half_width)
                     row = w * n + i
                     if delta <= 0.0:
@@ -356,25 +360,25 @@ def _build(model: ContactModel):
         disks = (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass,
                  inv_mass, inv_inertia, ref_x, ref_y);
         lists = (nbr_start, nbr_split, nbr_entry, pair_i, pair_j);
-        contacts = (h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width);
+        contacts = (h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach);
         books = (r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2)."""
         (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass, inv_mass,
          inv_inertia, ref_x, ref_y) = disks
         nbr_start, nbr_split, nbr_entry, pair_i, pair_j = lists
-        h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width = contacts
+        h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach = contacts
         r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2 = books
         pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_i, pair_j, h_n,
                     h_t, h_r, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip)
         if mode == KICK_DRIFT and not side_walls:     # the steps of a collapse
             return gather_hot(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass,
                               inv_inertia, nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti,
-                              r_tj, r_ln, r_lt, r_lr, w_n, w_t, w_r, side_walls, half_width, prm,
-                              dt_slip, force_x, force_y, torque, diss_n, diss_t, diss_r, mode,
-                              ref_x, ref_y, disp2)
+                              r_tj, r_ln, r_lt, r_lr, w_n, w_t, w_r, side_walls, half_width,
+                              floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n, diss_t,
+                              diss_r, mode, ref_x, ref_y, disp2)
         return gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
                       nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr,
-                      w_n, w_t, w_r, side_walls, half_width, prm, dt_slip, force_x, force_y,
-                      torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
+                      w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x,
+                      force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
 
 
     @jit(cache=True)
