@@ -109,13 +109,20 @@ def test_collapse_from_an_exported_dump(packed, tmp_path):
     with RunFile(tmp_path / "d.h5") as run:
         prm = run.parameters
         first = run.frame(0)
+        source = run.f["particles/all/source_id"][()]
     assert prm["packing_kind"] == "LAMMPS dump" and prm["n_particles"] == 120
     assert "unknown" in prm["packing_keys_differ"]
+    # the disks numbered in cell order, each keeping its dump id (export: index + 1)
+    assert np.array_equal(np.sort(source), np.arange(1, 121))
+    cell = 2.0 * first["radius"].max() + prm["neighbor_skin"]
+    rows = np.floor((first["pos"][:, 1] - first["pos"][:, 1].min()) / cell)
+    assert np.all(np.diff(rows) >= 0) and not np.array_equal(source, np.arange(1, 121))
     # the settled column (the dump's last frame), to the dump's 10 digits, centred
-    assert np.allclose(first["radius"], settled.radius, rtol=1e-9)
-    assert np.allclose(first["pos"], settled.pos, atol=1e-3)
+    was = source - 1
+    assert np.allclose(first["radius"], settled.radius[was], rtol=1e-9)
+    assert np.allclose(first["pos"], settled.pos[was], atol=1e-3)
     assert prm["half_width"] == pytest.approx(r0, abs=2e-2)
-    assert np.array_equal(first["stripe"], last["stripe"].astype(int))
+    assert np.array_equal(first["stripe"], last["stripe"].astype(int)[was])
 
 
 def _dump(path, rows, cols="id radius x y"):

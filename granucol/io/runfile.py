@@ -6,7 +6,9 @@ Layout (lengths in d, times t* = t sqrt(g/d), masses in m, energies in m g d):
   particles/all/position      step [F], time [F], value [F, N, 2]
   particles/all/velocity      step, time, value [F, N, 2]
   particles/all/angular_velocity  step, time, value [F, N]
-  particles/all/radius, mass, stripe, id   [N] (time-independent)
+  particles/all/radius, mass, stripe, id   [N] (time-independent; id is 0 .. N-1)
+  particles/all/source_id     [N] (a collapse from a LAMMPS dump only): each disk's id in the
+                              dump, whose disks the run numbers in cell order (pipeline/packing.py)
   observables/<energy>        step, time, value [F]: potential_energy, kinetic_energy,
                               rotational_energy, elastic_energy, dissipated_hysteresis,
                               dissipated_friction, dissipated_rolling (the last absent
@@ -94,7 +96,7 @@ class RunWriter:
     '<name>.partial' until ``finish``."""
 
     def __init__(self, path: Path, stage: str, config_text: str, parameters: dict,
-                 state: State):
+                 state: State, source_ids=None):
         self.path = Path(path)
         self.tmp = partial_path(self.path)
         self.tmp.parent.mkdir(parents=True, exist_ok=True)
@@ -119,6 +121,9 @@ class RunWriter:
         _data(part, "mass", state.mass).attrs["unit"] = "m (mass of a disk of diameter d)"
         _data(part, "id", np.arange(n, dtype=np.int64))
         _data(part, "stripe", state.stripe.astype(np.int32))
+        if source_ids is not None:
+            _data(part, "source_id", np.asarray(source_ids, dtype=np.int64)).attrs["description"] = \
+                "each disk's id in the packing file the run started from"
         obs = f.create_group("observables")
         for name in ENERGY_NAMES:
             _series(obs, name, (), unit="m g d")

@@ -6,11 +6,15 @@ state is taken whole, contact history included, so a collapse from it at the con
 prepared with is the same run as the default one) or a LAMMPS text dump (``ITEM: ATOMS``
 with at least the columns id, radius, x, y; vx, vy and omegaz or omega are used when
 present, and stripe; other columns, such as mass or type, are ignored): its last frame
-(the settled column of an exported prepared file),
-disks sorted by id, lengths in d when the mean diameter is between 0.5 and 2 (the dumps
-``granucol export --lammps-dump`` writes) and otherwise taken as SI metres and divided by
-the mean diameter. A dump's column is centred on x = 0, R0 is half its width and H0 its
-height (analysis.column_height); its contacts start with no history.
+(the settled column of an exported prepared file), lengths in d when the mean diameter is
+between 0.5 and 2 (the dumps ``granucol export --lammps-dump`` writes) and otherwise taken as
+SI metres and divided by the mean diameter. A dump's column is centred on x = 0, R0 is half its width and H0 its
+height (analysis.column_height); its contacts start with no history. Its disks are numbered
+in cell order (row by row of linked cells from the floor, as a prepared column's placement
+numbers its disks): a pair belongs to its disk of smaller id, so ids that follow space keep the
+step's reads local, where a dump's own ids (random across a LAMMPS column) cost up to 1.26x at
+1e6 disks (docs/performance.md, session 10). The dump's ids are kept: Packing.source_ids, the
+run file's particles/all/source_id, and the disks' names in the messages below.
 
 With ``[floor] kind = "glued"`` a prepared run file must have been prepared on the same floor
 (its row is taken with it); a dump's rows marked ``fixed`` = 1 (the glued disks that
@@ -105,6 +109,7 @@ class Packing:
     made_with: dict = None   # physics_tables() of the prepared file's config (run files only)
     differ: list = field(default_factory=list)   # collapse keys that differ from made_with
     now: dict = None         # physics_tables() of the collapse's config
+    source_ids: np.ndarray = None   # [N] each disk's id in a dump (None: a prepared run file)
 
     def record(self) -> dict:
         """What the run file keeps (parameters attributes)."""
@@ -112,6 +117,10 @@ class Packing:
                 "packing_sha256": self.sha256,
                 "packing_keys_differ": ", ".join(self.differ) if self.made_with is not None
                 else "unknown (a dump: no prepare stage recorded)"}
+
+    def disk_name(self, k) -> str:
+        """Disk k as the user knows it: its id in a dump ("id 17"), its index in a run file."""
+        return f"id {int(self.source_ids[k])}" if self.source_ids is not None else str(int(k))
 
     def describe(self) -> str:
         """One log line."""
@@ -203,6 +212,10 @@ def _from_dump(cfg, path: Path) -> Packing:
     if not np.isfinite(pos).all():
         raise ValueError("x, y: not every position is finite")
     pos[:, 0] -= 0.5 * ((pos[:, 0] + radius).max() + (pos[:, 0] - radius).min())
+    from granucol.kernels.cells import spatial_order
+    order = spatial_order(pos, radius, cfg.run.neighbor_skin)
+    pos, radius = pos[order], radius[order]
+    c = {k: v[order] for k, v in c.items()}
     r0 = float(((pos[:, 0] + radius).max() - (pos[:, 0] - radius).min()) / 2.0)
     above = analysis.above_floor(pos, cfg.floor.top)
     h0 = analysis.column_height(above, radius, r0)
@@ -224,7 +237,8 @@ def _from_dump(cfg, path: Path) -> Packing:
     if not (np.isfinite(state.vel).all() and np.isfinite(state.omega).all()):
         raise ValueError("velocities: not every value is finite")
     parameters = {"half_width": r0, "initial_height": h0, "aspect_ratio": h0 / r0, "settle_time": math.nan}
-    return Packing(state, parameters, path, "LAMMPS dump", file_sha256(path))
+    return Packing(state, parameters, path, "LAMMPS dump", file_sha256(path),
+                   source_ids=c["id"].astype(np.int64))
 
 
 def _floor_words(fl) -> str:
@@ -248,7 +262,7 @@ def _check_row(pk: Packing, where: str):
     if pi.size:
         frac = (r[pi] + r[pj] - np.hypot(*(pos[pi] - pos[pj]).T)) / np.minimum(r[pi], r[pj])
         k = int(np.argmax(frac))
-        worst, who = float(frac[k]), (int(pi[k]), int(pj[k]) - n)
+        worst, who = float(frac[k]), (pk.disk_name(pi[k]), int(pj[k]) - n)
     if worst > OVERLAP_TOLERANCE:
         raise GranucolError(f"{where}: disk {who[0]} overlaps glued floor disk {who[1]} by {worst:.3g} of the "
                             f"smaller radius, more than {OVERLAP_TOLERANCE:g}: the column does not rest on this "
@@ -268,7 +282,7 @@ def _check(cfg, pk: Packing, where: str):
     low = pos[:, 1] - r
     k = int(np.argmin(low))
     if low[k] < -OVERLAP_TOLERANCE * r[k]:
-        raise GranucolError(f"{where}: disk {k} reaches {-low[k]:.3g} d below the floor y = 0 (more than "
+        raise GranucolError(f"{where}: disk {pk.disk_name(k)} reaches {-low[k]:.3g} d below the floor y = 0 (more than "
                             f"{OVERLAP_TOLERANCE:g} of its radius); the floor is y = 0 and disks must stand on it")
     _, _, _, pi, pj = neighbor_list(np.ascontiguousarray(pos), np.ascontiguousarray(r), 0.0)
     if pi.size:
@@ -276,7 +290,7 @@ def _check(cfg, pk: Packing, where: str):
         frac = depth / np.minimum(r[pi], r[pj])
         k = int(np.argmax(frac))
         if frac[k] > OVERLAP_TOLERANCE:
-            raise GranucolError(f"{where}: disks {int(pi[k])} and {int(pj[k])} overlap by {frac[k]:.3g} of the "
+            raise GranucolError(f"{where}: disks {pk.disk_name(pi[k])} and {pk.disk_name(pj[k])} overlap by {frac[k]:.3g} of the "
                                 f"smaller radius, more than {OVERLAP_TOLERANCE:g} (a settled column's contacts are "
                                 f"far shallower); give a settled packing")
     dmin = 2.0 * float(r.min())

@@ -370,6 +370,12 @@ class _Stage:
     def derived(self, params, n: int) -> dict:
         raise NotImplementedError
 
+    def source_ids(self):
+        """The ids [N] the disks had in the file the run started from, when they are not the
+        run's own numbering (a LAMMPS dump), for the run file's particles/all/source_id;
+        None (default): the run's numbering is its source's."""
+        return None
+
     def opening(self, params, n: int) -> str:
         """The line that starts a fresh run."""
         raise NotImplementedError
@@ -523,6 +529,9 @@ class _Collapse(_Stage):
             d.update(self.packing.record())
         return d
 
+    def source_ids(self):
+        return None if self.packing is None else self.packing.source_ids
+
     def opening(self, params, n):
         on = "" if self.cfg.floor.kind != "glued" else f" on the glued floor ({self.glued_radius.size} fixed disks)"
         return (f"{n} disks{on}, a = {self.prep['aspect_ratio']:.3f}, walls removed; "
@@ -629,7 +638,8 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
             if resumed:
                 run.writer = RunWriter.reopen(resumed.path, out, cfg.text)
             else:
-                run.writer = RunWriter(out, stage.file_stage, cfg.text, stage.derived(params, state.n), state)
+                run.writer = RunWriter(out, stage.file_stage, cfg.text, stage.derived(params, state.n), state,
+                                       source_ids=stage.source_ids())
                 run.writer.append_frame(state, sim.energies())
             run.guard = Guard(sim, cfg, memo.e_ref)
             memo.e_ref = run.guard.e_ref
