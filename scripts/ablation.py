@@ -327,8 +327,11 @@ REPLAY_PHASES = (0, 5000, 15000)
 
 def _scene_units(scene, n=0, file_ids=False):
     """(pos [N, 2], radius [N]) in d of the scene, tiled to about n disks (bench.scene:
-    numbered in cell order; file_ids: in the order of the file's ids, tiled copy by copy)."""
+    numbered in cell order; file_ids: in the order of the file's ids, tiled copy by copy); an n
+    below the scene's size: granucol's own settled column of n disks, as bench_vs_lammps.py."""
     from granucol.checks import bench
+    if n and n < bench.read_lammps_dump(scene)[0].shape[0]:
+        return bench.scene(n)
     if file_ids:
         pos, radius = bench.read_lammps_dump(scene)
         return bench.tile(pos, radius, max(int(round(n / pos.shape[0])), 1) if n else 1)
@@ -451,7 +454,7 @@ def main(argv=None):
                     help="--replay: wall time at every thread count (default: CPU time at one "
                          "thread, which a busy machine disturbs less); for 1 -> 2 thread ratios")
     ap.add_argument("--n", type=int, default=0,
-                    help="--replay: the scene tiled side by side to about this many disks")
+                    help="--replay: the scene tiled side by side to about this many disks (below its size: granucol's own settled column of that many)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.list:

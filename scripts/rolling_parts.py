@@ -26,6 +26,11 @@ Variants:
   zero_stores  open_zero and closed_zero: every pair stores a zero rolling loss
   no_pair_store  the pair kernel stores no rolling loss (the gather still reads the record)
   no_gather_read  the gather reads no pair's rolling loss (the floor's rolling stays)
+  open_by_dmax  an open pair reads its normal history only (walton_braun's delta_max: not zero
+             while closed) and reads, books and clears the others only when it just opened
+             (the same bits for walton_braun)
+  open_store_always  every open pair stores its rolling history (a zero), whether it just
+             opened or not (the code before session 11, which measured it at 0-3 % slower)
   accumulate  the rolling loss added to a per-pair accumulator where it occurs (closed pairs,
              pairs that just opened), the gather reading none: a book folded once per call
 """
@@ -56,10 +61,13 @@ def _no_gather(text):
     return out.replace("    def make_gather", "    ROLL_IN_GATHER = False\n\n    def make_gather", 1)
 
 
-# the pair kernel's two stores of the rolling loss: an open pair's (its opening loss) and a
-# closed pair's
-OPEN_STORE = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
-              "                        if phi != 0.0 else 0.0\n")
+# the pair kernel's two stores of the rolling loss: an open pair's (its opening loss, with the
+# clearing of its history) and a closed pair's
+OPEN_STORE = ("                    if phi != 0.0:\n"
+              "                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n"
+              "                        h_r[p] = 0.0\n"
+              "                    else:\n"
+              "                        r_lr[p] = 0.0\n")
 CLOSED_STORE = "                r_lr[p] = lr\n"
 
 
@@ -84,7 +92,7 @@ def _no_couple(text):
 
 
 def _open_zero(text):
-    return _pair_closed(text, OPEN_STORE, "                    r_lr[p] = 0.0\n")
+    return _pair_closed(text, OPEN_STORE, "                    r_lr[p] = 0.0\n                    h_r[p] = 0.0\n")
 
 
 def _closed_zero(text):
@@ -96,7 +104,7 @@ def _zero_stores(text):
 
 
 def _no_pair_store(text):
-    return _pair_closed(_pair_closed(text, OPEN_STORE, ""), CLOSED_STORE, "")
+    return _pair_closed(_pair_closed(text, OPEN_STORE, "                    h_r[p] = 0.0\n"), CLOSED_STORE, "")
 
 
 def _no_books(text):
@@ -115,13 +123,58 @@ def _accumulate(text):
     the disks once per run call (the fold itself, once per 1000 steps, is not included)."""
     def cut(s):
         s = s.replace(OPEN_STORE, "                    if phi != 0.0:\n                        r_lr[p] += "
-                      "rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n")
+                      "rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n"
+                      "                        h_r[p] = 0.0\n")
         assert CLOSED_STORE in s, CLOSED_STORE
         return s.replace(CLOSED_STORE, "                r_lr[p] += lr\n")
     return _no_gather_read(_segment(text, "    def pair_forces", "    def wall_geometry", cut))
 
 
-VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books,
+OPEN_BRANCH = ("                lt = tangential_stored(ct, h_t[p])\n"
+               "                h_n[p] = 0.0\n"
+               "                h_t[p] = 0.0\n"
+               "                if ROLL:\n")
+OPEN_ROLL_END = OPEN_STORE
+
+
+def _open_by_dmax(text):
+    """With a rolling law, an open pair reads only its normal history (walton_braun's delta_max,
+    not zero while a contact is closed) and books, reads and clears the others only when it
+    just opened; a pair that stays open writes its two loss records and nothing else."""
+    def cut(s):
+        i = s.index(OPEN_BRANCH)
+        j = s.index(OPEN_ROLL_END, i) + len(OPEN_ROLL_END)
+        return s[:i] + (
+            "                if ROLL:\n"
+            "                    if h_n[p] != 0.0:    # it just opened\n"
+            "                        lt = tangential_stored(ct, h_t[p])\n"
+            "                        phi = h_r[p]\n"
+            "                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
+            "                            if phi != 0.0 else 0.0\n"
+            "                        h_n[p] = 0.0\n"
+            "                        h_t[p] = 0.0\n"
+            "                        h_r[p] = 0.0\n"
+            "                    else:\n"
+            "                        lt = 0.0\n"
+            "                        r_lr[p] = 0.0\n"
+            "                else:\n"
+            "                    lt = tangential_stored(ct, h_t[p])\n"
+            "                    h_n[p] = 0.0\n"
+            "                    h_t[p] = 0.0\n") + s[j:]
+    return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
+
+
+def _open_store_always(text):
+    """The code before session 11: every open pair stores its rolling history (a zero) and its
+    loss, whether it just opened or not."""
+    old = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
+           "                        if phi != 0.0 else 0.0\n"
+           "                    h_r[p] = 0.0\n")
+    return _pair_closed(text, OPEN_STORE, old)
+
+
+VARIANTS = {"current": lambda t: t, "open_by_dmax": _open_by_dmax,
+            "open_store_always": _open_store_always, "no_gather": _no_gather, "no_books": _no_books,
             "accumulate": _accumulate,
             "zero_stores": _zero_stores, "no_pair_store": _no_pair_store,
             "no_gather_read": _no_gather_read,

@@ -157,12 +157,16 @@ def _build(model: ContactModel):
                 h_n[p] = 0.0
                 h_t[p] = 0.0
                 if ROLL:
-                    # the rolling spring's energy needs R* (a division): only for a contact
-                    # that just opened (phi != 0; stored(0) = +0.0, so the same bits)
+                    # the rolling spring's energy needs R* (a division), and its history a
+                    # store, only for a contact that just opened (phi != 0; stored(0) = +0.0,
+                    # so the same bits): a pair that stays open stores its zero loss only
+                    # (+0-3 % of the rolling kernels, scripts/rolling_parts.py open_store_if)
                     phi = h_r[p]
-                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \
-                        if phi != 0.0 else 0.0
-                    h_r[p] = 0.0
+                    if phi != 0.0:
+                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi)
+                        h_r[p] = 0.0
+                    else:
+                        r_lr[p] = 0.0
                 r_fx[p] = 0.0
                 r_fy[p] = 0.0
                 r_ti[p] = 0.0
