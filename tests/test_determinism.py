@@ -52,7 +52,6 @@ def test_bit_identical_whatever_the_rebuild_schedule():
     assert a["hash"] == b["hash"]
 
 
-
 def test_the_floor_skipped_beyond_its_reach_changes_no_bit():
     # without side walls (a collapse's steps) the gather looks at the floor only for the first
     # slots, the disks within half a skin of it at the last rebuild or with floor history

@@ -160,7 +160,8 @@ def _build(model: ContactModel):
                     # the rolling spring's energy needs R* (a division), and its history a
                     # store, only for a contact that just opened (phi != 0; stored(0) = +0.0,
                     # so the same bits): a pair that stays open stores its zero loss only
-                    # (+0-3 % of the rolling kernels, scripts/rolling_parts.py open_store_if)
+                    # (0-4 % faster than storing both always: scripts/rolling_parts.py,
+                    # variant open_store_always)
                     phi = h_r[p]
                     if phi != 0.0:
                         r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi)

@@ -8,13 +8,14 @@ with at least the columns id, radius, x, y; vx, vy and omegaz or omega are used 
 present, and stripe; other columns, such as mass or type, are ignored): its last frame
 (the settled column of an exported prepared file), lengths in d when the mean diameter is
 between 0.5 and 2 (the dumps ``granucol export --lammps-dump`` writes) and otherwise taken as
-SI metres and divided by the mean diameter. A dump's column is centred on x = 0, R0 is half its width and H0 its
-height (analysis.column_height); its contacts start with no history. Its disks are numbered
-in cell order (row by row of linked cells from the floor, as a prepared column's placement
-numbers its disks): a pair belongs to its disk of smaller id, so ids that follow space keep the
-step's reads local, where a dump's own ids (random across a LAMMPS column) cost up to 1.26x at
-1e6 disks (docs/performance.md, session 10). The dump's ids are kept: Packing.source_ids, the
-run file's particles/all/source_id, and the disks' names in the messages below.
+SI metres and divided by the mean diameter. A dump's column is centred on x = 0, R0 is half
+its width and H0 its height (analysis.column_height); its contacts start with no history.
+Its disks are numbered in cell order (row by row of linked cells from the floor, as a
+prepared column's placement numbers its disks): a pair belongs to its disk of smaller id, so
+ids that follow space keep the step's reads local, where a dump's own ids (random across a
+LAMMPS column) cost up to 1.26x at 1e6 disks (docs/performance.md, session 10). The dump's
+ids are kept: Packing.source_ids, the run file's particles/all/source_id, and the disks'
+names in the messages below.
 
 With ``[floor] kind = "glued"`` a prepared run file must have been prepared on the same floor
 (its row is taken with it); a dump's rows marked ``fixed`` = 1 (the glued disks that
