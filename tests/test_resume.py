@@ -41,6 +41,15 @@ def _finish_and_compare(d, reference):
     assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
 
 
+def test_a_checkpoint_left_beside_a_finished_prepared_file_is_removed(reference, tmp_path):
+    # a kill between the prepared file's move into place and the removal of its checkpoint
+    # leaves both; the next collapse uses the file and removes the stale checkpoint
+    d = _fresh(tmp_path)
+    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
+    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5.checkpoint")
+    _finish_and_compare(d, reference)
+
+
 def test_checkpoints_do_not_change_the_run(reference, tmp_path):
     d = _fresh(tmp_path, survival_toml("checkpoint_interval = 0.0\ncheckpoint_wall_seconds = 0.0\n"))
     assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 0

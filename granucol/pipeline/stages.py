@@ -327,6 +327,11 @@ def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: 
         rep.message(f"no prepared column at {path}: preparing it first")
         prepare(cfg, overwrite=overwrite, quiet=rep.quiet, resume=resume, verbose=rep.verbose,
                 _command="collapse")
+    elif checkpoint_path(path).exists():
+        # a prepare stopped between moving its finished file into place and removing its
+        # checkpoint: the prepare stage, under its output's lock, finds the file complete and
+        # removes the checkpoint (_finish_early)
+        prepare(cfg, quiet=rep.quiet, resume=True, verbose=rep.verbose, _command="collapse")
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
