@@ -8,7 +8,7 @@ not grown), and imports it. Each edit is a measurement, not a model: some give w
 lever arms; all run the same steps and rebuild at the same pace as granucol.
 
 Edits (of kernels/step.py; an AssertionError names a line that is no longer there):
-  no_pair_books  the pair kernel stores no normal or tangential loss and the gather reads none
+  no_pair_books  the pair kernel sums no normal or tangential loss and the gather reads none
                  (the wall contacts' losses are still booked into diss_n, diss_t)
   no_books       no_pair_books, and the gather keeps no per-disk books at all (no read-modify-
                  write of diss_n, diss_t)
@@ -38,10 +38,11 @@ def _cut(text, old, new, count=1):
 
 
 def _no_pair_books(text):
-    text = _cut(text, "                lt = tangential_stored(ct, h_t[p])\n", "")
-    text = _cut(text, "                r_ln[p] = 0.0\n                r_lt[p] = lt\n", "")
-    text = _cut(text, "            r_ln[p] = ln\n            r_lt[p] = lt\n", "")
-    return _cut(text, "                        en += r_ln[p]\n                        et += r_lt[p]\n", "")
+    text = _cut(text, "                    et += tangential_stored(ct, h_t[p])\n", "")
+    text = _cut(text, "                en += ln\n                et += lt\n", "")
+    text = _cut(text, "            own_ln[i] = en\n            own_lt[i] = et\n", "")
+    return _cut(text, "                en = own_ln[i]\n                et = own_lt[i]\n",
+                "                en = 0.0\n                et = 0.0\n")
 
 
 def _no_books(text):
@@ -50,9 +51,9 @@ def _no_books(text):
 
 
 def _one_torque(text):
-    text = _cut(text, "                r_ti[p] = li * ft\n                r_tj[p] = lj * ft\n",
-                "                r_ti[p] = ft\n")
-    text = _cut(text, "                r_tj[p] = 0.0\n", "")
+    text = _cut(text, "                    r_ti[p] = li * ft\n                    r_tj[p] = lj * ft\n",
+                "                    r_ti[p] = ft\n")
+    text = _cut(text, "                    r_tj[p] = 0.0\n", "")
     text = _cut(text, "                        tq += r_tj[p]\n", "                        tq += r_ti[p]\n")
     return _cut(text, "                r = radius[i]\n", "                r = radius[i]\n                tq *= r\n")
 

@@ -13,26 +13,18 @@ that take the books out give wrong rolling losses (not the dynamics): they measu
     NUMBA_NUM_THREADS=1 python scripts/rolling_parts.py [--rounds 15] [--sittings 2]
     NUMBA_NUM_THREADS=1 python scripts/rolling_parts.py --variants current --checkout main=../main
 
-Variants:
+Variants (of the kernels since session 12: pairs summed per owner, the open pairs of the last
+step passed by; the variants of the per-pair loss record before them are in this script's
+history, at commit ed7b353):
   current    kernels/step.py as it is
   no_gather  the gather without any rolling code (no rolling loss read, no floor rolling)
-  no_books   no_gather, and the pair kernel stores no rolling loss (its torque stays)
+  no_books   no_gather, and the pair kernel sums no rolling loss (its couple stays)
   no_division  the pair kernel's R* taken as r_i (no division; wrong couple, same work)
-  no_couple  the pair kernel keeps reading and writing the rolling history but computes no
-             couple (a closed pair's torque is its tangential one)
-  open_zero  an open pair stores a zero rolling loss without reading its rolling history
-             (the opening loss is lost from the books; the history is still zeroed)
-  closed_zero  a closed pair stores a zero rolling loss (its loss arithmetic unused)
-  zero_stores  open_zero and closed_zero: every pair stores a zero rolling loss
-  no_pair_store  the pair kernel stores no rolling loss (the gather still reads the record)
-  no_gather_read  the gather reads no pair's rolling loss (the floor's rolling stays)
-  open_by_dmax  an open pair reads its normal history only (walton_braun's delta_max: not zero
-             while closed) and reads, books and clears the others only when it just opened
-             (the same bits for walton_braun)
-  open_store_always  every open pair stores its rolling history (a zero), whether it just
-             opened or not (the code before session 11, which measured it at 0-3 % slower)
-  accumulate  the rolling loss added to a per-pair accumulator where it occurs (closed pairs,
-             pairs that just opened), the gather reading none: a book folded once per call
+  no_couple  the pair kernel reads and writes the rolling history but computes no couple
+             (a closed pair's torque is its tangential one)
+  no_pair_roll  the pair kernel without any rolling code (the gather's stays)
+  rolling_select  the rolling cap without a branch: both outcomes computed, one selected
+             (the same bits)
 """
 from __future__ import annotations
 
@@ -61,14 +53,10 @@ def _no_gather(text):
     return out.replace("    def make_gather", "    ROLL_IN_GATHER = False\n\n    def make_gather", 1)
 
 
-# the pair kernel's two stores of the rolling loss: an open pair's (its opening loss, with the
-# clearing of its history) and a closed pair's
-OPEN_STORE = ("                    if phi != 0.0:\n"
-              "                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n"
-              "                        h_r[p] = 0.0\n"
-              "                    else:\n"
-              "                        r_lr[p] = 0.0\n")
-CLOSED_STORE = "                r_lr[p] = lr\n"
+OPEN_BOOK = "                            er += rolling_stored(ri * rj / rsum, cr, phi)\n"
+CLOSED_BOOK = "                    er += lr\n"
+ROLLING_CALL = ("                    m_roll, lr, hr = rolling_torque((omi - omega[j]) * dt_slip, fn,\n"
+                "                                                    ri * rj / rsum, cr[0], cr, h_r[p])\n")
 
 
 def _pair_closed(text, old, new):
@@ -79,107 +67,48 @@ def _pair_closed(text, old, new):
     return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
 
 
-ROLLING_CALL = ("                m_roll, lr, hr = rolling_torque((omega[i] - omega[j]) * dt_slip, fn,\n"
-                "                                                radius[i] * radius[j] / rsum, cr[0], cr, h_r[p])\n")
-
-
 def _no_division(text):
-    return _pair_closed(text, ROLLING_CALL, ROLLING_CALL.replace("radius[i] * radius[j] / rsum", "radius[i]"))
+    return _pair_closed(text, ROLLING_CALL, ROLLING_CALL.replace("ri * rj / rsum, cr[0]", "ri, cr[0]"))
 
 
 def _no_couple(text):
-    return _pair_closed(text, ROLLING_CALL, "                m_roll, lr, hr = 0.0, 0.0, h_r[p]\n")
-
-
-def _open_zero(text):
-    return _pair_closed(text, OPEN_STORE, "                    r_lr[p] = 0.0\n                    h_r[p] = 0.0\n")
-
-
-def _closed_zero(text):
-    return _pair_closed(text, CLOSED_STORE, "                r_lr[p] = 0.0\n")
-
-
-def _zero_stores(text):
-    return _closed_zero(_open_zero(text))
-
-
-def _no_pair_store(text):
-    return _pair_closed(_pair_closed(text, OPEN_STORE, "                    h_r[p] = 0.0\n"), CLOSED_STORE, "")
+    return _pair_closed(text, ROLLING_CALL, "                    m_roll, lr, hr = 0.0, 0.0, h_r[p]\n")
 
 
 def _no_books(text):
-    return _no_pair_store(_no_gather(text))
+    text = _pair_closed(text, OPEN_BOOK, "                            pass\n")
+    return _no_gather(_pair_closed(text, CLOSED_BOOK, ""))
 
 
-def _no_gather_read(text):
-    old = "                        if ROLL:\n                            er += r_lr[p]\n"
-    assert old in text, old
-    return text.replace(old, "")
+def _no_pair_roll(text):
+    out = _segment(text, "    def pair_forces", "    def wall_geometry",
+                   lambda s: s.replace("ROLL", "ROLL_IN_PAIRS"))
+    return out.replace("    @jit(cache=True, parallel=True)\n    def pair_forces",
+                       "    ROLL_IN_PAIRS = False\n\n    @jit(cache=True, parallel=True)\n    def pair_forces", 1)
 
 
-def _accumulate(text):
-    """The rolling loss added to a per-pair accumulator where it occurs (closed pairs, and an
-    open pair that just opened) and not read by the gather: the cost of a book folded into
-    the disks once per run call (the fold itself, once per 1000 steps, is not included)."""
-    def cut(s):
-        s = s.replace(OPEN_STORE, "                    if phi != 0.0:\n                        r_lr[p] += "
-                      "rolling_stored(radius[i] * radius[j] / rsum, cr, phi)\n"
-                      "                        h_r[p] = 0.0\n")
-        assert CLOSED_STORE in s, CLOSED_STORE
-        return s.replace(CLOSED_STORE, "                r_lr[p] += lr\n")
-    return _no_gather_read(_segment(text, "    def pair_forces", "    def wall_geometry", cut))
+ROLLING_SELECT = """                    rs = ri * rj / rsum
+                    k_r = cr[2] * rs * rs
+                    phi_old = h_r[p]
+                    phi = phi_old + (omi - omega[j]) * dt_slip
+                    cap = cr[0] * rs * fn
+                    m = -k_r * phi
+                    mc = -cap if phi > 0.0 else cap
+                    phi_c = -mc / k_r
+                    over = abs(m) > cap
+                    lr = 0.5 * k_r * (phi_old + phi_c) * (phi - phi_c) if over else 0.0
+                    m_roll = mc if over else m
+                    hr = phi_c if over else phi
+"""
 
 
-OPEN_BRANCH = ("                lt = tangential_stored(ct, h_t[p])\n"
-               "                h_n[p] = 0.0\n"
-               "                h_t[p] = 0.0\n"
-               "                if ROLL:\n")
-OPEN_ROLL_END = OPEN_STORE
+def _rolling_select(text):
+    return _pair_closed(text, ROLLING_CALL, ROLLING_SELECT)
 
 
-def _open_by_dmax(text):
-    """With a rolling law, an open pair reads only its normal history (walton_braun's delta_max,
-    not zero while a contact is closed) and books, reads and clears the others only when it
-    just opened; a pair that stays open writes its two loss records and nothing else."""
-    def cut(s):
-        i = s.index(OPEN_BRANCH)
-        j = s.index(OPEN_ROLL_END, i) + len(OPEN_ROLL_END)
-        return s[:i] + (
-            "                if ROLL:\n"
-            "                    if h_n[p] != 0.0:    # it just opened\n"
-            "                        lt = tangential_stored(ct, h_t[p])\n"
-            "                        phi = h_r[p]\n"
-            "                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
-            "                            if phi != 0.0 else 0.0\n"
-            "                        h_n[p] = 0.0\n"
-            "                        h_t[p] = 0.0\n"
-            "                        h_r[p] = 0.0\n"
-            "                    else:\n"
-            "                        lt = 0.0\n"
-            "                        r_lr[p] = 0.0\n"
-            "                else:\n"
-            "                    lt = tangential_stored(ct, h_t[p])\n"
-            "                    h_n[p] = 0.0\n"
-            "                    h_t[p] = 0.0\n") + s[j:]
-    return _segment(text, "    def pair_forces", "    def wall_geometry", cut)
-
-
-def _open_store_always(text):
-    """The code before session 11: every open pair stores its rolling history (a zero) and its
-    loss, whether it just opened or not."""
-    old = ("                    r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi) \\\n"
-           "                        if phi != 0.0 else 0.0\n"
-           "                    h_r[p] = 0.0\n")
-    return _pair_closed(text, OPEN_STORE, old)
-
-
-VARIANTS = {"current": lambda t: t, "open_by_dmax": _open_by_dmax,
-            "open_store_always": _open_store_always, "no_gather": _no_gather, "no_books": _no_books,
-            "accumulate": _accumulate,
-            "zero_stores": _zero_stores, "no_pair_store": _no_pair_store,
-            "no_gather_read": _no_gather_read,
-            "no_division": _no_division, "no_couple": _no_couple, "open_zero": _open_zero,
-            "closed_zero": _closed_zero}
+VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books,
+            "no_division": _no_division, "no_couple": _no_couple, "no_pair_roll": _no_pair_roll,
+            "rolling_select": _rolling_select}
 
 CHILD = """
 import json, sys

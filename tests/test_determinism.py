@@ -17,6 +17,9 @@ st = State.at_rest(pos, radius, half_width=10.0, side_walls={walls})
 st.vel[:] = vel; st.omega[:] = omega
 if {full_floor}:   # the gather takes the floor into account for every disk
     Simulation._floor_reach = lambda self: self.ids.size
+if not {marked}:   # the pair kernel stores the zeros of every open pair again
+    from granucol.kernels import walton_braun
+    del walton_braun.MARKS_CONTACT
 sim = Simulation(st, params(kl=2e4, skin={skin}))
 sim.run(1500)
 reach = sim._floor_reach()
@@ -29,9 +32,10 @@ print(json.dumps({{"hash": h.hexdigest(), "threads": numba.get_num_threads(), "r
 """
 
 
-def _run(threads, skin, walls=True, full_floor=False):
+def _run(threads, skin, walls=True, full_floor=False, marked=True):
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
-    code = SCRIPT.format(tests=str(Path(__file__).parent), skin=skin, walls=walls, full_floor=full_floor)
+    code = SCRIPT.format(tests=str(Path(__file__).parent), skin=skin, walls=walls,
+                         full_floor=full_floor, marked=marked)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True, timeout=600)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -62,3 +66,12 @@ def test_the_floor_skipped_beyond_its_reach_changes_no_bit():
         run = _run(threads, skin, walls=False)
         assert 0 < run["reach"] < run["n"] // 2
         assert run["hash"] == full["hash"], (threads, skin)
+
+
+def test_passing_by_the_pairs_open_at_the_last_step_changes_no_bit():
+    # with walton_braun (delta_max > 0 after every step with an overlap) the pair kernel
+    # passes by an open pair whose delta_max is zero: its history and record are zeros already
+    for walls in (True, False):
+        marked = _run(1, 0.3, walls=walls)
+        unmarked = _run(1, 0.3, walls=walls, marked=False)
+        assert marked["hash"] == unmarked["hash"], walls

@@ -133,7 +133,7 @@ def scene_state(n: int, source=None, floor: str = "flat") -> State:
 def _state_bytes(sim: Simulation) -> int:
     s = sim.state
     arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim.slots.values())
-    arrays += list(sim._lists) + [sim._hist, sim._rec, sim.whist]
+    arrays += list(sim._lists) + [sim._hist, sim._rec, sim._own, sim.whist]
     arrays += [sim.inv_mass, sim.inv_inertia, sim.ids, sim.disp2, sim.ref_pos]
     return int(sum(a.nbytes for a in arrays))
 
@@ -147,7 +147,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     disks, lists, contacts, books = sim._tuples()
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     x, y, vx, vy, omega, fx, fy, torque = (a.copy() for a in disks[:8])
-    nbr_start, nbr_split, nbr_entry, pi, pj = lists
+    nbr_start, nbr_split, nbr_entry, pi, pj, pair_start = lists
     h_n, h_t, h_r, w_n, w_t, w_r, side, hw, reach = contacts
     h_n, h_t, h_r, w_n, w_t, w_r = (a.copy() for a in (h_n, h_t, h_r, w_n, w_t, w_r))
     rec = [a.copy() for a in books[:7]]
@@ -166,8 +166,8 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         history.active_rows(pi, pj, sim.ids, sim.n_all, sim._hist)
 
     def contacts_():
-        k.pair_forces(x, y, vx, vy, omega, radius, inv_mass, pi, pj, h_n, h_t, h_r, *rec,
-                      sim.prm, 0.0)
+        k.pair_forces(x, y, vx, vy, omega, radius, inv_mass, pair_start, pj, h_n, h_t, h_r,
+                      *rec, sim.prm, 0.0)
 
     def walls_gather():
         k.gather(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,

@@ -386,9 +386,13 @@ class Simulation:
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
         history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
         self._rec = np.zeros((self.kernels.record, n_pairs))        # see kernels.step
+        self._own = np.zeros((self.kernels.losses, nbr_split.size))   # losses per owner
         nbr_entry = neighbors.signed_entries(nbr_start, nbr_split, nbr_pair)   # owner in the sign
+        pair_start = np.zeros(nbr_split.size + 1, np.int64)   # slot i owns pair_start[i]...
+        np.cumsum(nbr_start[1:] - nbr_split, out=pair_start[1:])
         self._lists = tuple(np.ascontiguousarray(a, self.kernels.index)
-                            for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j))
+                            for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j,
+                                      pair_start))
         self.ref_pos = d["pos"].copy()          # [2, N], as the slots
         self.rebuilds += 1
 
@@ -413,7 +417,7 @@ class Simulation:
         self._push()
 
     def _live_rows(self):
-        pi, pj = self._lists[3:]
+        pi, pj = self._lists[3:5]
         keys, rows = history.active_rows(pi, pj, self.ids, self.n_all, self._hist)
         order = np.argsort(keys, kind="stable")
         return keys[order], rows[order]
@@ -438,11 +442,11 @@ class Simulation:
         disks = (d["pos"][0], d["pos"][1], d["vel"][0], d["vel"][1], d["omega"], d["force"][0],
                  d["force"][1], d["torque"], d["radius"], d["mass"], self.inv_mass,
                  self.inv_inertia, self.ref_pos[0], self.ref_pos[1])
-        h_r, w_r, r_lr = self._rolling_rows()
+        h_r, w_r, own_lr = self._rolling_rows()
         contacts = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r,
                     bool(s.side_walls), float(s.half_width), self._floor_reach())
-        books = tuple(self._rec[:6]) + (r_lr, d["diss_hyst"], d["diss_fric"], d["diss_roll"],
-                                        self.disp2)
+        books = tuple(self._rec) + (self._own[0], self._own[1], own_lr, d["diss_hyst"],
+                                    d["diss_fric"], d["diss_roll"], self.disp2)
         return disks, self._lists, contacts, books
 
     def _floor_reach(self) -> int:
@@ -462,15 +466,15 @@ class Simulation:
     _NONE = np.zeros(0)
 
     def _rolling_rows(self):
-        """(pair history, wall history, pair loss record) of the rolling law; empty arrays,
+        """(pair history, wall history, per-owner loss) of the rolling law; empty arrays,
         never read, for a model without one."""
         if not self.model.rolls:
             return self._NONE, self._NONE, self._NONE
-        return self._hist[2], self.whist[2], self._rec[6]
+        return self._hist[2], self.whist[2], self._own[2]
 
     def _elastic(self):
         s, d = self.state, self.slots
-        nbr_start, _, nbr_entry, pair_i, pair_j = self._lists
+        nbr_start, _, nbr_entry, pair_i, pair_j, _ = self._lists
         h_r, w_r, _ = self._rolling_rows()
         hist = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r)
         self.kernels.elastic_energy(d["pos"][0], d["pos"][1], d["radius"], nbr_start, nbr_entry,
@@ -554,7 +558,7 @@ class Simulation:
         the smaller radius, with the disks involved (j = -1: floor or wall; j >= N: a glued
         disk, radius_of(j))."""
         s = self.state
-        pi, pj = self._lists[3:]
+        pi, pj = self._lists[3:5]
         radius = self.slots["radius"]
         best, bi, bj = 0.0, -1, -1
         if pi.size:
@@ -577,7 +581,7 @@ class Simulation:
         """Disk-disk contacts of the last force evaluation: (id_i [C], id_j [C], F_n [C], F_t [C]),
         persistent ids (id_i < id_j; ids >= N are glued disks), F_n >= 0 the normal force and
         F_t the tangential force on i along t = n rotated by +90 deg, n from i to j (m g)."""
-        pi, pj = self._lists[3:]
+        pi, pj = self._lists[3:5]
         fx, fy = self._rec[0], self._rec[1]
         pos = self.slots["pos"].T       # [N, 2]
         d = pos[pj] - pos[pi]

@@ -23,6 +23,7 @@ from numba import njit
 NAME = "cundall_strack"
 PARAMETERS = ("k_tan", "inv_k_tan")
 HISTORY = ("xi",)
+UNLOADED_ZERO = True    # F_n = 0 caps the spring at 0 (+-0.0): see walton_braun.MARKS_CONTACT
 LOSS = "friction"
 
 

@@ -8,7 +8,11 @@ Each law is a module (walton_braun, hooke, cundall_strack, ...) that declares
     LOSS (the name of its one loss channel), parameters(ModelParameters) -> values,
     make(P, H) -> its kernel functions, with its parameters at prm[P:] and history at column H
     (its stored-energy function must give +0.0 for a zero history: kernels/step.py books an
-    open pair's opening loss from it without testing whether the pair just opened).
+    open pair's opening loss from it without testing whether the pair just opened), and may
+    declare MARKS_CONTACT (a normal law: its history is not zero after any step with an
+    overlap, and its force zero after a step without) or UNLOADED_ZERO (a tangential or
+    rolling law: its spring is zero after a step without normal force); with all three laws
+    so marked, the step passes by the open pairs whose normal history is zero (step.py).
 A ContactModel lays the laws out one after the other: the packed array ``prm`` (float64) holds
 first the GLOBAL entries (named indices below), then the normal law's parameters, the
 tangential law's and the rolling law's. A law keeps at most one history value per contact; the

@@ -29,6 +29,7 @@ from numba import njit
 NAME = "rolling_spring"
 PARAMETERS = ("mu_roll", "mu_roll_wall", "k_roll")
 HISTORY = ("phi",)
+UNLOADED_ZERO = True    # F_n = 0 caps the spring at 0 (+-0.0): see walton_braun.MARKS_CONTACT
 LOSS = "rolling"
 ACTIVE = True
 

@@ -33,29 +33,33 @@ glued floor, its disks within reach, core/simulation.py):
     nbr_start [N+1], nbr_split [N], nbr_entry [M]: the full neighbour list (cells.py), entry
         k of disk i refers to pair p = nbr_entry[k] when i owns it (k >= nbr_split[i]) and
         holds -p - 1 when its partner does (cells.signed_entries);
-    pair_i, pair_j [P]; h_n, h_t, h_r [P]: per-pair history of the normal, the tangential
-        and the rolling law (rows of the [H, P] block, model.py); w_n, w_t, w_r [3N]: wall
-        history, index w N + i (each wall's history contiguous over the disks); h_r, w_r and
-        the rolling books r_lr, diss_r are empty arrays, never read, in a model without a
-        rolling law: its kernels are built without the rolling code (ROLL below);
+    pair_i, pair_j [P], pair_start [N+1]: the pairs, grouped by owner: disk i owns pairs
+        pair_start[i] ... pair_start[i+1] - 1, in the order of its entries k >= nbr_split[i];
+        h_n, h_t, h_r [P]: per-pair history of the normal, the tangential and the rolling law
+        (rows of the [H, P] block, model.py); w_n, w_t, w_r [3N]: wall history, index w N + i
+        (each wall's history contiguous over the disks); h_r, w_r and the rolling books
+        own_lr, diss_r are empty arrays, never read, in a model without a rolling law: its
+        kernels are built without the rolling code (ROLL below);
     (A law without history gets a row of zeros that stays zero, so the loops never branch on
     the model; the laws take and return scalars.)
-    r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr [P]: the per-pair record written by pair_forces
-        and read by the gather (force on pair_i, torques on i and j, normal-law,
-        tangential-law and rolling-law losses of the step), separate arrays: numba's pair loop runs 1.7x
-        slower writing a [P, 6] block and 1.8x with a tuple of arrays
+    r_fx, r_fy, r_ti, r_tj [P]: the per-pair record written by pair_forces and read by the
+        gather (force on the owner, torques on owner and partner), separate arrays: numba's
+        pair loop ran 1.7x slower writing a [P, 6] block and 1.8x with a tuple of arrays
         (scripts/loop_layout.py, docs/performance.md);
+    own_ln, own_lt, own_lr [N]: this step's normal-, tangential- and rolling-law losses of the
+        pairs disk i owns, summed by pair_forces in pair order (the order the gather summed
+        per-pair loss records in before session 12: the same bits) and read by the gather;
     diss_n, diss_t, diss_r [N]: cumulative normal-, tangential- and rolling-law losses per
-        disk (m g d),
-        each pair's loss booked to the disk that owns it (smaller id), each wall contact's to
-        its disk: only the sums mean anything, and the gather reads the loss records of
-        half its entries; elastic [N]: stored spring energy (m g d), split half-and-half;
+        disk (m g d), each pair's loss booked to the disk that owns it (smaller id), each wall
+        contact's to its disk: only the sums mean anything; elastic [N]: stored spring energy
+        (m g d), split half-and-half;
     prm: the packed parameters (model.GLOBAL, then the laws').
-Every parallel loop writes only its own index (pair p or disk i); a disk sums its partners in
-id order, and open pairs add exact zeros. The gather is compiled twice (make_gather): for the
-collapse's steps (no side walls, KICK_DRIFT: compile-time constants) and in general. A law's
-stored energy of a zero history must be +0.0: pair_forces books every open pair's opening
-loss from its springs without testing whether it just opened (the same bits, no branch).
+Every parallel loop writes only its own index (disk i, or the pairs disk i owns); a disk sums
+its partners in id order, and open pairs add exact zeros. The gather is compiled twice
+(make_gather): for the collapse's steps (no side walls, KICK_DRIFT: compile-time constants)
+and in general. A law's stored energy of a zero history must be +0.0: pair_forces books an
+open pair's opening loss from its springs without testing whether it just opened (the same
+bits, no branch), and with a MARKED model passes by the pairs open at the last step too.
 """
 from __future__ import annotations
 
@@ -68,8 +72,12 @@ from granucol.kernels.model import (DT, GRAVITY, H_CLOSE, H_OPEN, MU, MU_WALL, Q
 
 FLOOR, LEFT, RIGHT = 0, 1, 2
 FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what the gather does after the forces
+# The hot loops index with unsigned integers (U): numba indexes a signed one through Python's
+# wrap-around test for a negative index, whose per-array shape operands crowd the registers
+# (the pair loop spilled them to the stack); the same bits (docs/performance.md, session 12)
+U = np.uint64
 KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in units of dt
-RECORD = 6          # fx, fy, torque i, torque j, normal loss, tangential loss (+ rolling loss)
+RECORD = 4          # fx, fy, torque i, torque j
 
 _BUILT: dict = {}
 
@@ -104,6 +112,12 @@ def _build(model: ContactModel):
     # ROLL is a constant of the compiled code: without a rolling law every `if ROLL:` branch
     # is dropped and the kernels run the arithmetic of the two-law model, bit for bit
     ROLL = bool(rlaw.ACTIVE)
+    # MARKED: the normal law's history is not zero after any step in contact (walton_braun's
+    # delta_max), so an open pair whose normal history is zero was open at the last step too:
+    # its history and record hold zeros already and its losses are zero, and pair_forces
+    # passes it by without a store (the same bits; see pair_forces)
+    MARKED = bool(getattr(nlaw, "MARKS_CONTACT", False) and getattr(tlaw, "UNLOADED_ZERO", False)
+                  and (not ROLL or getattr(rlaw, "UNLOADED_ZERO", False)))
     name = f"{model.normal}.{model.tangential}" + (f".{model.rolling}" if ROLL else "")
     tag = f"granucol.kernels.step.{name}"
 
@@ -133,76 +147,90 @@ def _build(model: ContactModel):
 
 
     @jit(cache=True, parallel=True)
-    def pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_i, pair_j, h_n,
-                    h_t, h_r, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip):
-        """The record of every pair (r_fx, r_fy: force on pair_i; r_ti, r_tj: torques on i
-        and j; r_ln, r_lt, r_lr: this step's normal, tangential and rolling losses); updates
-        h_n, h_t, h_r."""
+    def pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_start, pair_j,
+                    h_n, h_t, h_r, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, prm, dt_slip):
+        """The record of every pair (r_fx, r_fy: force on its owner; r_ti, r_tj: torques on
+        owner and partner) and the losses of this step summed per owner (own_ln, own_lt,
+        own_lr [N]: normal, tangential and rolling losses of the pairs disk i owns, in pair
+        order); updates h_n, h_t, h_r. Disk i owns the pairs pair_start[i] .. pair_start[i+1]
+        - 1, in the order of its partners (cells.py), so that its loss sums are the ones its
+        entries would give the gather, bit for bit."""
         mu = prm[MU]
         cn = normal_load(prm)
         ct = tangential_load(prm)
         cr = rolling_load(prm)
-        for p in prange(pair_i.size):
-            i = pair_i[p]
-            j = pair_j[p]
-            dx = pos_x[j] - pos_x[i]
-            dy = pos_y[j] - pos_y[i]
-            rsum = radius[i] + radius[j]
-            d2 = dx * dx + dy * dy
-            if d2 >= rsum * rsum:
-                # open: a contact that just opened loses its springs' energy; for one that was
-                # open already the springs are zero and stored(0) = +0.0, the same bits as
-                # testing for it (which costs a branch: 5 % of this kernel, pair_variants.py)
-                lt = tangential_stored(ct, h_t[p])
-                h_n[p] = 0.0
-                h_t[p] = 0.0
+        for i in prange(pair_start.size - 1):
+            xi = pos_x[i]
+            yi = pos_y[i]
+            vxi = vel_x[i]
+            vyi = vel_y[i]
+            omi = omega[i]
+            ri = radius[i]
+            imi = inv_mass[i]
+            en = 0.0
+            et = 0.0
+            er = 0.0
+            for p in range(U(pair_start[i]), U(pair_start[i + 1])):
+                j = U(pair_j[p])
+                dx = pos_x[j] - xi
+                dy = pos_y[j] - yi
+                rj = radius[j]
+                rsum = ri + rj
+                d2 = dx * dx + dy * dy
+                if d2 >= rsum * rsum:
+                    # open: a contact that just opened loses its springs' energy. One open at
+                    # the last step too has zero springs and a zero record: with a MARKED
+                    # normal law it is passed by (most candidate pairs: nothing to store);
+                    # otherwise its zeros are stored again and stored(0) = +0.0 booked
+                    if MARKED and h_n[p] == 0.0:
+                        continue
+                    et += tangential_stored(ct, h_t[p])
+                    h_n[p] = 0.0
+                    h_t[p] = 0.0
+                    if ROLL:
+                        # the rolling spring's energy needs R* (a division), and its history
+                        # a store, only for a contact that just opened (phi != 0)
+                        phi = h_r[p]
+                        if phi != 0.0:
+                            er += rolling_stored(ri * rj / rsum, cr, phi)
+                            h_r[p] = 0.0
+                    r_fx[p] = 0.0
+                    r_fy[p] = 0.0
+                    r_ti[p] = 0.0
+                    r_tj[p] = 0.0
+                    continue
+                dist = np.sqrt(d2)
+                inv = 1.0 / dist
+                nx = dx * inv
+                ny = dy * inv
+                delta = rsum - dist
+                li = ri - 0.5 * delta
+                lj = rj - 0.5 * delta
+                fx, fy, ft, fn, ln, lt, hn, ht = contact(delta, nx, ny, vel_x[j] - vxi,
+                                                         vel_y[j] - vyi,
+                                                         omi * li + omega[j] * lj,
+                                                         imi + inv_mass[j], mu, cn, ct,
+                                                         h_n[p], h_t[p], dt_slip)
+                h_n[p] = hn
+                h_t[p] = ht
+                r_fx[p] = fx
+                r_fy[p] = fy
+                en += ln
+                et += lt
                 if ROLL:
-                    # the rolling spring's energy needs R* (a division), and its history a
-                    # store, only for a contact that just opened (phi != 0; stored(0) = +0.0,
-                    # so the same bits): a pair that stays open stores its zero loss only
-                    # (0-4 % faster than storing both always: scripts/rolling_parts.py,
-                    # variant open_store_always)
-                    phi = h_r[p]
-                    if phi != 0.0:
-                        r_lr[p] = rolling_stored(radius[i] * radius[j] / rsum, cr, phi)
-                        h_r[p] = 0.0
-                    else:
-                        r_lr[p] = 0.0
-                r_fx[p] = 0.0
-                r_fy[p] = 0.0
-                r_ti[p] = 0.0
-                r_tj[p] = 0.0
-                r_ln[p] = 0.0
-                r_lt[p] = lt
-                continue
-            dist = np.sqrt(d2)
-            inv = 1.0 / dist
-            nx = dx * inv
-            ny = dy * inv
-            delta = rsum - dist
-            li = radius[i] - 0.5 * delta
-            lj = radius[j] - 0.5 * delta
-            fx, fy, ft, fn, ln, lt, hn, ht = contact(delta, nx, ny, vel_x[j] - vel_x[i],
-                                                     vel_y[j] - vel_y[i],
-                                                     omega[i] * li + omega[j] * lj,
-                                                     inv_mass[i] + inv_mass[j], mu, cn, ct,
-                                                     h_n[p], h_t[p], dt_slip)
-            h_n[p] = hn
-            h_t[p] = ht
-            r_fx[p] = fx
-            r_fy[p] = fy
-            r_ln[p] = ln
-            r_lt[p] = lt
+                    m_roll, lr, hr = rolling_torque((omi - omega[j]) * dt_slip, fn,
+                                                    ri * rj / rsum, cr[0], cr, h_r[p])
+                    h_r[p] = hr
+                    r_ti[p] = li * ft + m_roll
+                    r_tj[p] = lj * ft - m_roll
+                    er += lr
+                else:
+                    r_ti[p] = li * ft
+                    r_tj[p] = lj * ft
+            own_ln[i] = en
+            own_lt[i] = et
             if ROLL:
-                m_roll, lr, hr = rolling_torque((omega[i] - omega[j]) * dt_slip, fn,
-                                                radius[i] * radius[j] / rsum, cr[0], cr, h_r[p])
-                h_r[p] = hr
-                r_ti[p] = li * ft + m_roll
-                r_tj[p] = lj * ft - m_roll
-                r_lr[p] = lr
-            else:
-                r_ti[p] = li * ft
-                r_tj[p] = lj * ft
+                own_lr[i] = er
 
 
     @jit(inline="always")
@@ -219,8 +247,8 @@ def _build(model: ContactModel):
         """The gather; HOT: its specialisation for the steps of a collapse (no side walls, mode
         KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
         def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, w_n,
-                   w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x, force_y,
+                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr,
+                   w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x, force_y,
                    torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
             """Force and torque on every disk (gravity, its pairs in partner order, the floor
             and, if side_walls, the walls; wall history w_n, w_t, w_r [3N], index w N + i), the
@@ -249,21 +277,18 @@ def _build(model: ContactModel):
                 fx = 0.0
                 fy = -mass[i] * g
                 tq = 0.0
-                en = 0.0
-                et = 0.0
-                er = 0.0
-                for k in range(nbr_start[i], nbr_start[i + 1]):
-                    p = nbr_entry[k]
-                    if p >= 0:           # i owns the pair (smaller id): and its losses
+                en = own_ln[i]
+                et = own_lt[i]
+                er = own_lr[i] if ROLL else 0.0
+                for k in range(U(nbr_start[i]), U(nbr_start[i + 1])):
+                    e = nbr_entry[k]
+                    if e >= 0:           # i owns the pair (smaller id)
+                        p = U(e)
                         fx += r_fx[p]
                         fy += r_fy[p]
                         tq += r_ti[p]
-                        en += r_ln[p]
-                        et += r_lt[p]
-                        if ROLL:
-                            er += r_lr[p]
                     else:
-                        p = -p - 1
+                        p = U(-e - 1)
                         fx -= r_fx[p]
                         fy -= r_fy[p]
                         tq += r_tj[p]
@@ -272,7 +297,7 @@ def _build(model: ContactModel):
                 y = pos_y[i]
                 for w in range(n_walls_i):
                     wnx, wny, delta = wall_geometry(w, x, y, r, half_width)
-                    row = w * n + i
+                    row = U(w * n + i)
                     if delta <= 0.0:
                         if w_n[row] != 0.0 or w_t[row] != 0.0 or (ROLL and w_r[row] != 0.0):
                             et += tangential_stored(ct, w_t[row])    # it just opened
@@ -364,24 +389,25 @@ def _build(model: ContactModel):
         """Pair forces, then the gather (see gather; mode FORCES_ONLY or KICK). Tuples:
         disks = (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass,
                  inv_mass, inv_inertia, ref_x, ref_y);
-        lists = (nbr_start, nbr_split, nbr_entry, pair_i, pair_j);
+        lists = (nbr_start, nbr_split, nbr_entry, pair_i, pair_j, pair_start);
         contacts = (h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach);
-        books = (r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2)."""
+        books = (r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, diss_n, diss_t, diss_r,
+                 disp2)."""
         (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass, inv_mass,
          inv_inertia, ref_x, ref_y) = disks
-        nbr_start, nbr_split, nbr_entry, pair_i, pair_j = lists
+        nbr_start, nbr_split, nbr_entry, pair_i, pair_j, pair_start = lists
         h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach = contacts
-        r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, diss_n, diss_t, diss_r, disp2 = books
-        pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_i, pair_j, h_n,
-                    h_t, h_r, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr, prm, dt_slip)
+        r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, diss_n, diss_t, diss_r, disp2 = books
+        pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_start, pair_j,
+                    h_n, h_t, h_r, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, prm, dt_slip)
         if mode == KICK_DRIFT and not side_walls:     # the steps of a collapse
             return gather_hot(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass,
                               inv_inertia, nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti,
-                              r_tj, r_ln, r_lt, r_lr, w_n, w_t, w_r, side_walls, half_width,
+                              r_tj, own_ln, own_lt, own_lr, w_n, w_t, w_r, side_walls, half_width,
                               floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n, diss_t,
                               diss_r, mode, ref_x, ref_y, disp2)
         return gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, r_ln, r_lt, r_lr,
+                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr,
                       w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x,
                       force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
 
@@ -451,7 +477,7 @@ def _build(model: ContactModel):
                         e += rolling_stored(radius[i], cr, w_r[row])
             elastic[i] = e
 
-    return SimpleNamespace(model=model, record=RECORD + ROLL, pair_forces=pair_forces,
+    return SimpleNamespace(model=model, record=RECORD, losses=2 + ROLL, pair_forces=pair_forces,
                            gather=gather, gather_hot=gather_hot, kick_drift=kick_drift,
                            compute_forces=compute_forces,
                            advance=advance, elastic_energy=elastic_energy)

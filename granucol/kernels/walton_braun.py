@@ -26,6 +26,11 @@ NAME = "walton_braun"
 PARAMETERS = ("k_load", "k_unload", "drop", "hyst")
 HISTORY = ("delta_max",)
 LOSS = "hysteresis"
+# delta_max > 0 after every step with an overlap, and F_n = 0 after a step without (an
+# overlap that rounds to exactly 0 in a pair counted as closed): kernels/step.py reads a zero
+# delta_max of an open pair as "open at the last step too" (with a tangential and a rolling
+# law whose springs are zero after a step without normal force, UNLOADED_ZERO)
+MARKS_CONTACT = True
 
 
 def parameters(p) -> tuple:
