@@ -247,9 +247,9 @@ def _build(model: ContactModel):
         """The gather; HOT: its specialisation for the steps of a collapse (no side walls, mode
         KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
         def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr,
-                   w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x, force_y,
-                   torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
+                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt,
+                   own_lr, w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip,
+                   force_x, force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
             """Force and torque on every disk (gravity, its pairs in partner order, the floor
             and, if side_walls, the walls; wall history w_n, w_t, w_r [3N], index w N + i), the
             losses booked, then by mode: FORCES_ONLY; KICK (the closing kick
@@ -407,9 +407,9 @@ def _build(model: ContactModel):
                               floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n, diss_t,
                               diss_r, mode, ref_x, ref_y, disp2)
         return gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr,
-                      w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x,
-                      force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
+                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt,
+                      own_lr, w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip,
+                      force_x, force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
 
 
     @jit(cache=True)
