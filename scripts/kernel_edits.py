@@ -40,8 +40,8 @@ def _cut(text, old, new, count=1):
 def _no_pair_books(text):
     text = _cut(text, "                    et += tangential_stored(ct, h_t[p])\n", "")
     text = _cut(text, "                en += ln\n                et += lt\n", "")
-    text = _cut(text, "            own_ln[i] = en\n            own_lt[i] = et\n", "")
-    return _cut(text, "                en = own_ln[i]\n                et = own_lt[i]\n",
+    text = _cut(text, "            own[o] = en\n            own[o + U(1)] = et\n", "")
+    return _cut(text, "                en = own[o]\n                et = own[o + U(1)]\n",
                 "                en = 0.0\n                et = 0.0\n")
 
 
@@ -51,10 +51,12 @@ def _no_books(text):
 
 
 def _one_torque(text):
-    text = _cut(text, "                    r_ti[p] = li * ft\n                    r_tj[p] = lj * ft\n",
-                "                    r_ti[p] = ft\n")
-    text = _cut(text, "                    r_tj[p] = 0.0\n", "")
-    text = _cut(text, "                        tq += r_tj[p]\n", "                        tq += r_ti[p]\n")
+    text = _cut(text, "                    rec[q + U(REC_TI)] = li * ft\n"
+                "                    rec[q + U(REC_TJ)] = lj * ft\n",
+                "                    rec[q + U(REC_TI)] = ft\n")
+    text = _cut(text, "                    rec[q + U(REC_TJ)] = 0.0\n", "")
+    text = _cut(text, "                        tq += rec[q + U(REC_TJ)]\n",
+                "                        tq += rec[q + U(REC_TI)]\n")
     return _cut(text, "                r = radius[i]\n", "                r = radius[i]\n                tq *= r\n")
 
 

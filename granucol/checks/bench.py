@@ -150,8 +150,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     nbr_start, nbr_split, nbr_entry, pi, pj, pair_start = lists
     h_n, h_t, h_r, w_n, w_t, w_r, side, hw, reach = contacts
     h_n, h_t, h_r, w_n, w_t, w_r = (a.copy() for a in (h_n, h_t, h_r, w_n, w_t, w_r))
-    rec = [a.copy() for a in books[:7]]
-    dn, dtn, drn, disp2 = (a.copy() for a in books[7:])
+    rec, own, dn, dtn, drn, disp2 = (a.copy() for a in books)
 
     pos = np.ascontiguousarray(d["pos"].T)      # [N, 2] (the slots hold [2, N])
 
@@ -167,12 +166,12 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
 
     def contacts_():
         k.pair_forces(x, y, vx, vy, omega, radius, inv_mass, pair_start, pj, h_n, h_t, h_r,
-                      *rec, sim.prm, 0.0)
+                      rec, own, sim.prm, 0.0)
 
     def walls_gather():
         k.gather(x, y, vx, vy, omega, radius, mass, inv_mass, inv_inertia, nbr_start,
-                 nbr_split, nbr_entry, *rec, w_n, w_t, w_r, side, hw, reach, sim.prm, 0.0, fx, fy,
-                 torque, dn, dtn, drn, FORCES_ONLY, ref_x, ref_y, disp2)
+                 nbr_split, nbr_entry, rec, own, w_n, w_t, w_r, side, hw, reach, sim.prm, 0.0,
+                 fx, fy, torque, dn, dtn, drn, FORCES_ONLY, ref_x, ref_y, disp2)
 
     timings = {}
     for name, fn in (("cells", cells_), ("history", hist_), ("contacts", contacts_),

@@ -14,7 +14,7 @@ from granucol.kernels import cells as neighbors
 from granucol.errors import BlowUp
 from granucol.kernels import history
 from granucol.kernels.model import model_of
-from granucol.kernels.step import FORCES_ONLY, KICK, KICKS, kernels
+from granucol.kernels.step import FORCES_ONLY, KICK, KICKS, REC_FX, REC_FY, kernels
 from granucol.core.model import ModelParameters
 
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
@@ -385,8 +385,8 @@ class Simulation:
         n_pairs = pair_i.size
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
         history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
-        self._rec = np.zeros((self.kernels.record, n_pairs))        # see kernels.step
-        self._own = np.zeros((self.kernels.losses, nbr_split.size))   # losses per owner
+        self._rec = np.zeros((n_pairs, self.kernels.record))        # see kernels.step: the
+        self._own = np.zeros((nbr_split.size, self.kernels.losses))  # kernels take them flat
         nbr_entry = neighbors.signed_entries(nbr_start, nbr_split, nbr_pair)   # owner in the sign
         pair_start = np.zeros(nbr_split.size + 1, np.int64)   # slot i owns pair_start[i]...
         np.cumsum(nbr_start[1:] - nbr_split, out=pair_start[1:])
@@ -442,11 +442,11 @@ class Simulation:
         disks = (d["pos"][0], d["pos"][1], d["vel"][0], d["vel"][1], d["omega"], d["force"][0],
                  d["force"][1], d["torque"], d["radius"], d["mass"], self.inv_mass,
                  self.inv_inertia, self.ref_pos[0], self.ref_pos[1])
-        h_r, w_r, own_lr = self._rolling_rows()
+        h_r, w_r = self._rolling_rows()
         contacts = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r,
                     bool(s.side_walls), float(s.half_width), self._floor_reach())
-        books = tuple(self._rec) + (self._own[0], self._own[1], own_lr, d["diss_hyst"],
-                                    d["diss_fric"], d["diss_roll"], self.disp2)
+        books = (self._rec.reshape(-1), self._own.reshape(-1), d["diss_hyst"], d["diss_fric"],
+                 d["diss_roll"], self.disp2)
         return disks, self._lists, contacts, books
 
     def _floor_reach(self) -> int:
@@ -466,16 +466,16 @@ class Simulation:
     _NONE = np.zeros(0)
 
     def _rolling_rows(self):
-        """(pair history, wall history, per-owner loss) of the rolling law; empty arrays,
-        never read, for a model without one."""
+        """(pair history, wall history) of the rolling law; empty arrays, never read, for a
+        model without one."""
         if not self.model.rolls:
-            return self._NONE, self._NONE, self._NONE
-        return self._hist[2], self.whist[2], self._own[2]
+            return self._NONE, self._NONE
+        return self._hist[2], self.whist[2]
 
     def _elastic(self):
         s, d = self.state, self.slots
         nbr_start, _, nbr_entry, pair_i, pair_j, _ = self._lists
-        h_r, w_r, _ = self._rolling_rows()
+        h_r, w_r = self._rolling_rows()
         hist = (self._hist[0], self._hist[1], h_r, self.whist[0], self.whist[1], w_r)
         self.kernels.elastic_energy(d["pos"][0], d["pos"][1], d["radius"], nbr_start, nbr_entry,
                                     pair_i, pair_j, *hist, bool(s.side_walls),
@@ -582,7 +582,7 @@ class Simulation:
         persistent ids (id_i < id_j; ids >= N are glued disks), F_n >= 0 the normal force and
         F_t the tangential force on i along t = n rotated by +90 deg, n from i to j (m g)."""
         pi, pj = self._lists[3:5]
-        fx, fy = self._rec[0], self._rec[1]
+        fx, fy = self._rec[:, REC_FX], self._rec[:, REC_FY]
         pos = self.slots["pos"].T       # [N, 2]
         d = pos[pj] - pos[pi]
         dist = np.hypot(d[:, 0], d[:, 1])

@@ -38,17 +38,21 @@ glued floor, its disks within reach, core/simulation.py):
         h_n, h_t, h_r [P]: per-pair history of the normal, the tangential and the rolling law
         (rows of the [H, P] block, model.py); w_n, w_t, w_r [3N]: wall history, index w N + i
         (each wall's history contiguous over the disks); h_r, w_r and the rolling books
-        own_lr, diss_r are empty arrays, never read, in a model without a rolling law: its
+        diss_r are empty arrays, never read, in a model without a rolling law: its
         kernels are built without the rolling code (ROLL below);
     (A law without history gets a row of zeros that stays zero, so the loops never branch on
     the model; the laws take and return scalars.)
-    r_fx, r_fy, r_ti, r_tj [P]: the per-pair record written by pair_forces and read by the
-        gather (force on the owner, torques on owner and partner), separate arrays: numba's
-        pair loop ran 1.7x slower writing a [P, 6] block and 1.8x with a tuple of arrays
-        (scripts/loop_layout.py, docs/performance.md);
-    own_ln, own_lt, own_lr [N]: this step's normal-, tangential- and rolling-law losses of the
-        pairs disk i owns, summed by pair_forces in pair order (the order the gather summed
-        per-pair loss records in before session 12: the same bits) and read by the gather;
+    rec [RECORD P]: the per-pair record written by pair_forces and read by the gather, the
+        values of pair p at rec[RECORD p + c], c = REC_FX, REC_FY (force on the owner), REC_TI,
+        REC_TJ (torques on owner and partner): one flat array with a compile-time stride,
+        not a 2-D [P, 4] block (numba's pair loop ran 1.7x slower writing a [P, 6] block and
+        1.8x with a tuple of arrays: scripts/loop_layout.py) nor four arrays (one pointer
+        for the four: the rolling kernel ran its pair loop with fewer registers spilled,
+        docs/performance.md, session 13);
+    own [L N]: this step's losses of the pairs disk i owns, at own[L i + c] for c = 0 (the
+        normal law's), 1 (the tangential law's) and, with a rolling law (L = 3), 2 (the rolling
+        law's), summed by pair_forces in pair order (the order the gather summed per-pair
+        loss records in before session 12: the same bits) and read by the gather;
     diss_n, diss_t, diss_r [N]: cumulative normal-, tangential- and rolling-law losses per
         disk (m g d), each pair's loss booked to the disk that owns it (smaller id), each wall
         contact's to its disk: only the sums mean anything; elastic [N]: stored spring energy
@@ -77,7 +81,8 @@ FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what the gather does after the force
 # (the pair loop spilled them to the stack); the same bits (docs/performance.md, session 12)
 U = np.uint64
 KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in units of dt
-RECORD = 4          # fx, fy, torque i, torque j
+RECORD = 4          # values per pair in the record: fx, fy, torque i, torque j
+REC_FX, REC_FY, REC_TI, REC_TJ = range(RECORD)
 
 _BUILT: dict = {}
 
@@ -112,6 +117,7 @@ def _build(model: ContactModel):
     # ROLL is a constant of the compiled code: without a rolling law every `if ROLL:` branch
     # is dropped and the kernels run the arithmetic of the two-law model, bit for bit
     ROLL = bool(rlaw.ACTIVE)
+    L = 2 + ROLL        # loss channels per disk in own (normal, tangential[, rolling])
     # MARKED: the normal law's history is not zero after any step in contact (walton_braun's
     # delta_max), so an open pair whose normal history is zero was open at the last step too:
     # its history and record hold zeros already and its losses are zero, and pair_forces
@@ -148,13 +154,13 @@ def _build(model: ContactModel):
 
     @jit(cache=True, parallel=True)
     def pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_start, pair_j,
-                    h_n, h_t, h_r, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, prm, dt_slip):
-        """The record of every pair (r_fx, r_fy: force on its owner; r_ti, r_tj: torques on
-        owner and partner) and the losses of this step summed per owner (own_ln, own_lt,
-        own_lr [N]: normal, tangential and rolling losses of the pairs disk i owns, in pair
-        order); updates h_n, h_t, h_r. Disk i owns the pairs pair_start[i] .. pair_start[i+1]
-        - 1, in the order of its partners (cells.py), so that its loss sums are the ones its
-        entries would give the gather, bit for bit."""
+                    h_n, h_t, h_r, rec, own, prm, dt_slip):
+        """The record of every pair (rec: force on its owner, torques on owner and partner)
+        and the losses of this step summed per owner (own: normal, tangential and rolling
+        losses of the pairs disk i owns, in pair order); updates h_n, h_t, h_r. Disk i owns
+        the pairs pair_start[i] .. pair_start[i+1] - 1, in the order of its partners
+        (cells.py), so that its loss sums are the ones its entries would give the gather, bit
+        for bit."""
         mu = prm[MU]
         cn = normal_load(prm)
         ct = tangential_load(prm)
@@ -171,6 +177,7 @@ def _build(model: ContactModel):
             et = 0.0
             er = 0.0
             for p in range(U(pair_start[i]), U(pair_start[i + 1])):
+                q = U(RECORD) * p
                 j = U(pair_j[p])
                 dx = pos_x[j] - xi
                 dy = pos_y[j] - yi
@@ -194,10 +201,10 @@ def _build(model: ContactModel):
                         if phi != 0.0:
                             er += rolling_stored(ri * rj / rsum, cr, phi)
                             h_r[p] = 0.0
-                    r_fx[p] = 0.0
-                    r_fy[p] = 0.0
-                    r_ti[p] = 0.0
-                    r_tj[p] = 0.0
+                    rec[q + U(REC_FX)] = 0.0
+                    rec[q + U(REC_FY)] = 0.0
+                    rec[q + U(REC_TI)] = 0.0
+                    rec[q + U(REC_TJ)] = 0.0
                     continue
                 dist = np.sqrt(d2)
                 inv = 1.0 / dist
@@ -213,24 +220,25 @@ def _build(model: ContactModel):
                                                          h_n[p], h_t[p], dt_slip)
                 h_n[p] = hn
                 h_t[p] = ht
-                r_fx[p] = fx
-                r_fy[p] = fy
+                rec[q + U(REC_FX)] = fx
+                rec[q + U(REC_FY)] = fy
                 en += ln
                 et += lt
                 if ROLL:
                     m_roll, lr, hr = rolling_torque((omi - omega[j]) * dt_slip, fn,
                                                     ri * rj / rsum, cr[0], cr, h_r[p])
                     h_r[p] = hr
-                    r_ti[p] = li * ft + m_roll
-                    r_tj[p] = lj * ft - m_roll
+                    rec[q + U(REC_TI)] = li * ft + m_roll
+                    rec[q + U(REC_TJ)] = lj * ft - m_roll
                     er += lr
                 else:
-                    r_ti[p] = li * ft
-                    r_tj[p] = lj * ft
-            own_ln[i] = en
-            own_lt[i] = et
+                    rec[q + U(REC_TI)] = li * ft
+                    rec[q + U(REC_TJ)] = lj * ft
+            o = U(L) * U(i)
+            own[o] = en
+            own[o + U(1)] = et
             if ROLL:
-                own_lr[i] = er
+                own[o + U(2)] = er
 
 
     @jit(inline="always")
@@ -247,9 +255,9 @@ def _build(model: ContactModel):
         """The gather; HOT: its specialisation for the steps of a collapse (no side walls, mode
         KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
         def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                   nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt,
-                   own_lr, w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip,
-                   force_x, force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2):
+                   nbr_start, nbr_split, nbr_entry, rec, own, w_n, w_t, w_r, side_walls,
+                   half_width, floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n,
+                   diss_t, diss_r, mode, ref_x, ref_y, disp2):
             """Force and torque on every disk (gravity, its pairs in partner order, the floor
             and, if side_walls, the walls; wall history w_n, w_t, w_r [3N], index w N + i), the
             losses booked, then by mode: FORCES_ONLY; KICK (the closing kick
@@ -277,21 +285,22 @@ def _build(model: ContactModel):
                 fx = 0.0
                 fy = -mass[i] * g
                 tq = 0.0
-                en = own_ln[i]
-                et = own_lt[i]
-                er = own_lr[i] if ROLL else 0.0
+                o = U(L) * U(i)
+                en = own[o]
+                et = own[o + U(1)]
+                er = own[o + U(2)] if ROLL else 0.0
                 for k in range(U(nbr_start[i]), U(nbr_start[i + 1])):
                     e = nbr_entry[k]
                     if e >= 0:           # i owns the pair (smaller id)
-                        p = U(e)
-                        fx += r_fx[p]
-                        fy += r_fy[p]
-                        tq += r_ti[p]
+                        q = U(RECORD) * U(e)
+                        fx += rec[q + U(REC_FX)]
+                        fy += rec[q + U(REC_FY)]
+                        tq += rec[q + U(REC_TI)]
                     else:
-                        p = U(-e - 1)
-                        fx -= r_fx[p]
-                        fy -= r_fy[p]
-                        tq += r_tj[p]
+                        q = U(RECORD) * U(-e - 1)
+                        fx -= rec[q + U(REC_FX)]
+                        fy -= rec[q + U(REC_FY)]
+                        tq += rec[q + U(REC_TJ)]
                 r = radius[i]
                 x = pos_x[i]
                 y = pos_y[i]
@@ -391,25 +400,23 @@ def _build(model: ContactModel):
                  inv_mass, inv_inertia, ref_x, ref_y);
         lists = (nbr_start, nbr_split, nbr_entry, pair_i, pair_j, pair_start);
         contacts = (h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach);
-        books = (r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, diss_n, diss_t, diss_r,
-                 disp2)."""
+        books = (rec, own, diss_n, diss_t, diss_r, disp2)."""
         (pos_x, pos_y, vel_x, vel_y, omega, force_x, force_y, torque, radius, mass, inv_mass,
          inv_inertia, ref_x, ref_y) = disks
         nbr_start, nbr_split, nbr_entry, pair_i, pair_j, pair_start = lists
         h_n, h_t, h_r, w_n, w_t, w_r, side_walls, half_width, floor_reach = contacts
-        r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, diss_n, diss_t, diss_r, disp2 = books
+        rec, own, diss_n, diss_t, diss_r, disp2 = books
         pair_forces(pos_x, pos_y, vel_x, vel_y, omega, radius, inv_mass, pair_start, pair_j,
-                    h_n, h_t, h_r, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt, own_lr, prm, dt_slip)
+                    h_n, h_t, h_r, rec, own, prm, dt_slip)
         if mode == KICK_DRIFT and not side_walls:     # the steps of a collapse
             return gather_hot(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass,
-                              inv_inertia, nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti,
-                              r_tj, own_ln, own_lt, own_lr, w_n, w_t, w_r, side_walls, half_width,
-                              floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n, diss_t,
-                              diss_r, mode, ref_x, ref_y, disp2)
+                              inv_inertia, nbr_start, nbr_split, nbr_entry, rec, own, w_n, w_t,
+                              w_r, side_walls, half_width, floor_reach, prm, dt_slip, force_x,
+                              force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
         return gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
-                      nbr_start, nbr_split, nbr_entry, r_fx, r_fy, r_ti, r_tj, own_ln, own_lt,
-                      own_lr, w_n, w_t, w_r, side_walls, half_width, floor_reach, prm, dt_slip,
-                      force_x, force_y, torque, diss_n, diss_t, diss_r, mode, ref_x, ref_y, disp2)
+                      nbr_start, nbr_split, nbr_entry, rec, own, w_n, w_t, w_r, side_walls,
+                      half_width, floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n,
+                      diss_t, diss_r, mode, ref_x, ref_y, disp2)
 
 
     @jit(cache=True)
