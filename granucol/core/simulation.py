@@ -385,8 +385,10 @@ class Simulation:
         n_pairs = pair_i.size
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
         history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
-        self._rec = np.zeros((n_pairs, self.kernels.record))        # see kernels.step: the
-        self._own = np.zeros((nbr_split.size, self.kernels.losses))  # kernels take them flat
+        # the pair record [P, RECORD] and the per-owner losses [N, L], which kernels.step
+        # takes flat (rec[RECORD p + c], own[L i + c])
+        self._rec = np.zeros((n_pairs, self.kernels.record))
+        self._own = np.zeros((nbr_split.size, self.kernels.losses))
         nbr_entry = neighbors.signed_entries(nbr_start, nbr_split, nbr_pair)   # owner in the sign
         pair_start = np.zeros(nbr_split.size + 1, np.int64)   # slot i owns pair_start[i]...
         np.cumsum(nbr_start[1:] - nbr_split, out=pair_start[1:])

@@ -37,9 +37,9 @@ glued floor, its disks within reach, core/simulation.py):
         pair_start[i] ... pair_start[i+1] - 1, in the order of its entries k >= nbr_split[i];
         h_n, h_t, h_r [P]: per-pair history of the normal, the tangential and the rolling law
         (rows of the [H, P] block, model.py); w_n, w_t, w_r [3N]: wall history, index w N + i
-        (each wall's history contiguous over the disks); h_r, w_r and the rolling books
-        diss_r are empty arrays, never read, in a model without a rolling law: its
-        kernels are built without the rolling code (ROLL below);
+        (each wall's history contiguous over the disks); h_r, w_r and the rolling book
+        diss_r are empty arrays, never read, in a model without a rolling law: its kernels
+        are built without the rolling code (ROLL below);
     (A law without history gets a row of zeros that stays zero, so the loops never branch on
     the model; the laws take and return scalars.)
     rec [RECORD P]: the per-pair record written by pair_forces and read by the gather, the
@@ -47,8 +47,9 @@ glued floor, its disks within reach, core/simulation.py):
         REC_TJ (torques on owner and partner): one flat array with a compile-time stride,
         not a 2-D [P, 4] block (numba's pair loop ran 1.7x slower writing a [P, 6] block and
         1.8x with a tuple of arrays: scripts/loop_layout.py) nor four arrays (one pointer
-        for the four: the rolling kernel ran its pair loop with fewer registers spilled,
-        docs/performance.md, session 13);
+        for the four: with four, and the rolling history, LLVM compiled the rolling kernel's
+        pair loop with a pointer increment per array and per pair, 1.27x the two-law loop's
+        time on open pairs alone; docs/performance.md, session 13);
     own [L N]: this step's losses of the pairs disk i owns, at own[L i + c] for c = 0 (the
         normal law's), 1 (the tangential law's) and, with a rolling law (L = 3), 2 (the rolling
         law's), summed by pair_forces in pair order (the order the gather summed per-pair
