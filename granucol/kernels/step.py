@@ -485,7 +485,7 @@ def _build(model: ContactModel):
                         e += rolling_stored(radius[i], cr, w_r[row])
             elastic[i] = e
 
-    return SimpleNamespace(model=model, record=RECORD, losses=2 + ROLL, pair_forces=pair_forces,
+    return SimpleNamespace(model=model, record=RECORD, losses=L, pair_forces=pair_forces,
                            gather=gather, gather_hot=gather_hot, kick_drift=kick_drift,
                            compute_forces=compute_forces,
                            advance=advance, elastic_energy=elastic_energy)
