@@ -18,6 +18,8 @@ inv_m_sum = 1/m_eff and dt_slip (v_t, inv_m_sum, dt_slip unused). Output: F_t (m
 this call (m g d).
 Parameters: k_tan = kT*, and its inverse.
 """
+import math
+
 from numba import njit
 
 NAME = "cundall_strack"
@@ -25,6 +27,11 @@ PARAMETERS = ("k_tan", "inv_k_tan")
 HISTORY = ("xi",)
 UNLOADED_ZERO = True    # F_n = 0 caps the spring at 0 (+-0.0): see walton_braun.MARKS_CONTACT
 LOSS = "friction"
+# BRANCH_FREE: the kernel forms of the laws (this one, walton_braun's and rolling_spring's)
+# take their caps and loading tests as selects (min, copysign, x if c else y on values computed
+# before), which LLVM compiles without a branch; an `if` around the capped case compiled to a
+# branch that the flows of a collapse mispredict (docs/performance.md, session 14). The same
+# bits as the `if` forms: tests/test_laws.py compares them on random and edge-case inputs.
 
 
 def parameters(p) -> tuple:
@@ -41,17 +48,21 @@ def make(P):
 
     @njit(inline="always")
     def force(slip, v_t, f_n, mu, inv_m_sum, dt_slip, c, xi_old):
-        """(F_t, loss, new xi). c: load(prm)."""
+        """(F_t, loss, new xi). c: load(prm).
+
+        Without a branch (see BRANCH_FREE): the force capped as copysign(min(|f|, f_max), f),
+        the new xi selected, and the loss computed always (exactly +-0 below the cap: xi_new =
+        xi); the same bits as `if |f| > f_max: f = +-f_max; xi = f / kT (times inv_k_tan); loss = ...`."""
         xi = xi_old + slip
         f = c[0] * xi
         f_max = mu * f_n
-        loss = 0.0
-        if abs(f) > f_max:
-            f = f_max if f > 0.0 else -f_max
-            xi_new = f * c[1]
-            loss = 0.5 * c[0] * (xi_old + xi_new) * (xi - xi_new)
-            xi = xi_new
-        return f, loss, xi
+        a = abs(f)
+        over = a > f_max
+        f = math.copysign(a if a < f_max else f_max, f)
+        xi_cap = f * c[1]
+        xi_new = xi_cap if over else xi
+        loss = 0.5 * c[0] * (xi_old + xi_new) * (xi - xi_new)
+        return f, loss, xi_new
 
     @njit(inline="always")
     def stored(c, xi):

@@ -24,6 +24,8 @@ Output: the torque on disk i (m g d) and the loss this call (m g d).
 Parameters: mu_roll (disk-disk mu_r), mu_roll_wall (disk-floor/wall mu_r), k_roll = kT (k_r /
 R*^2, m g / d).
 """
+import math
+
 from numba import njit
 
 NAME = "rolling_spring"
@@ -49,18 +51,23 @@ def make(P):
 
     @njit(inline="always")
     def torque(dphi, f_n, r_star, mu_r, c, phi_old):
-        """(torque on disk i, loss, new phi). c: load(prm); mu_r: c[0] for pairs, c[1] walls."""
+        """(torque on disk i, loss, new phi). c: load(prm); mu_r: c[0] for pairs, c[1] walls.
+
+        Without a branch (cundall_strack.BRANCH_FREE): the torque capped as
+        copysign(min(|m|, cap), m), the new phi selected between phi and the capped
+        copysign(cap / k_r, phi) (= -(+-cap) / k_r), the loss computed always (exactly +-0
+        below the cap); the same bits as `if |m| > cap: m = -+cap; phi = -m / k_r; ...`."""
         k_r = c[2] * r_star * r_star
         phi = phi_old + dphi
         cap = mu_r * r_star * f_n
         m = -k_r * phi
-        loss = 0.0
-        if abs(m) > cap:
-            m = -cap if phi > 0.0 else cap
-            phi_new = -m / k_r
-            loss = 0.5 * k_r * (phi_old + phi_new) * (phi - phi_new)
-            phi = phi_new
-        return m, loss, phi
+        a = abs(m)
+        over = a > cap
+        m = math.copysign(a if a < cap else cap, m)
+        phi_cap = math.copysign(cap / k_r, phi)
+        phi_new = phi_cap if over else phi
+        loss = 0.5 * k_r * (phi_old + phi_new) * (phi - phi_new)
+        return m, loss, phi_new
 
     @njit(inline="always")
     def stored(r_star, c, phi):

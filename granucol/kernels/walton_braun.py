@@ -56,11 +56,12 @@ def make(P):
 
     @njit(inline="always")
     def force(delta, v_n, inv_m_sum, dt_slip, c, dm):
-        """(F_n, loss, new delta_max) from the old delta_max dm. c: load(prm)."""
-        loss = 0.0
-        if delta > dm:
-            loss = c[3] * (delta * delta - dm * dm)
-            dm = delta
+        """(F_n, loss, new delta_max) from the old delta_max dm. c: load(prm). The loading
+        test selects (no branch: cundall_strack.BRANCH_FREE), the same bits as an `if`."""
+        up = delta > dm
+        grow = c[3] * (delta * delta - dm * dm)
+        loss = grow if up else 0.0
+        dm = delta if up else dm
         f_load = c[0] * delta
         f_unload = c[1] * (delta - dm * c[2])
         f = f_load if f_load < f_unload else f_unload
