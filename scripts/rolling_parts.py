@@ -23,8 +23,9 @@ history, at commit ed7b353):
   no_couple  the pair kernel reads and writes the rolling history but computes no couple
              (a closed pair's torque is its tangential one)
   no_pair_roll  the pair kernel without any rolling code (the gather's stays)
-  rolling_select  the rolling cap without a branch: both outcomes computed, one selected
-             (the same bits)
+(Until session 14 a variant `rolling_select` wrote the rolling cap as selects, to time it
+without a branch; LLVM compiled those selects back into a branch, so it timed the branch. The
+laws take their caps without a branch since session 14: cundall_strack.BRANCH_FREE.)
 """
 from __future__ import annotations
 
@@ -87,28 +88,8 @@ def _no_pair_roll(text):
                        "    ROLL_IN_PAIRS = False\n\n    @jit(cache=True, parallel=True)\n    def pair_forces", 1)
 
 
-ROLLING_SELECT = """                    rs = ri * rj / rsum
-                    k_r = cr[2] * rs * rs
-                    phi_old = h_r[p]
-                    phi = phi_old + (omi - omega[j]) * dt_slip
-                    cap = cr[0] * rs * fn
-                    m = -k_r * phi
-                    mc = -cap if phi > 0.0 else cap
-                    phi_c = -mc / k_r
-                    over = abs(m) > cap
-                    lr = 0.5 * k_r * (phi_old + phi_c) * (phi - phi_c) if over else 0.0
-                    m_roll = mc if over else m
-                    hr = phi_c if over else phi
-"""
-
-
-def _rolling_select(text):
-    return _pair_closed(text, ROLLING_CALL, ROLLING_SELECT)
-
-
 VARIANTS = {"current": lambda t: t, "no_gather": _no_gather, "no_books": _no_books,
-            "no_division": _no_division, "no_couple": _no_couple, "no_pair_roll": _no_pair_roll,
-            "rolling_select": _rolling_select}
+            "no_division": _no_division, "no_couple": _no_couple, "no_pair_roll": _no_pair_roll}
 
 CHILD = """
 import json, sys
@@ -116,7 +97,8 @@ import granucol
 assert granucol.__file__.startswith(sys.argv[1]), granucol.__file__
 from granucol.checks import bench
 d = bench.replay_variants(2000, 1, 1000, int(sys.argv[2]), [("flat", 0.0), ("flat", 0.1), ("flat", 1e-300)])
-print(json.dumps([v["relative_to_first"] for v in d["variants"]] + [d["variants"][0]["particle_steps_per_second"]]))
+print(json.dumps([v["relative_to_first"] for v in d["variants"]] + [d["variants"][0]["particle_steps_per_second"]]
+                 + [[v["relative_per_phase"] for v in d["variants"]]]))
 """
 
 
@@ -165,8 +147,9 @@ def main(argv=None):
             for name, tree in trees.items():
                 rows[name].append(run(tree, args.rounds))
                 r = rows[name][-1]
+                phases = " / ".join(" ".join(f"{x:.3f}" for x in ph) for ph in r[4][1:])
                 print(f"sitting {s}: {name:10s} mu_r 0.1 {r[1]:.3f}  mu_r 1e-300 {r[2]:.3f}  "
-                      f"(mu_r = 0: {r[3]:.3g} particle-steps/s)", flush=True)
+                      f"(mu_r = 0: {r[3]:.3g} particle-steps/s; per phase {phases})", flush=True)
     print(f"{'variant':10s} {'mu_r = 0.1':>11s} {'mu_r = 1e-300':>14s}  (medians over sittings; "
           f"rate relative to mu_r = 0 in the same process)")
     for name, v in rows.items():
