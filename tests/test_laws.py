@@ -131,14 +131,19 @@ def test_the_branch_free_laws_give_the_bits_of_their_if_forms():
     cases = list(zip(slip, f_n, xi0, r_star))
     cases += [(0.0, 0.0, 0.0, 0.25), (-0.0, 0.0, -0.0, 0.25), (1e-6, 0.0, 0.0, 0.25),
               (-1e-6, 0.0, 0.0, 0.25), (0.0, 1.0, -0.0, 0.25), (-0.0, 1.0, 0.0, 0.25)]
-    # exactly at the caps, in dyadic numbers: |kT xi| = mu F_n and |k_r phi| = mu_r R* F_n
-    cases += [(0.0, 1.0, 0.5 / 4.0, 0.5), (0.0, 1.0, -0.5 / 4.0, 0.5)]
+    capped = {"tangential": 0, "rolling": 0}
     for s, fn, x0, rs in cases:
         assert _bits(tangential(s, 0.0, fn, mu, 0.0, 0.0, c_t, x0)) == \
             _bits(_tangential_if(s, fn, mu, k, inv_k, x0))
-        assert _bits(rolling(s * 10, fn, rs, mu_r, c_r, x0 * 10)) == \
-            _bits(_rolling_if(s * 10, fn, rs, mu_r, k, x0 * 10))
+        capped["tangential"] += abs(k * (x0 + s)) > mu * fn
+        for scale in (0.1, 1.0, 10.0):      # rolling springs below and beyond their caps
+            assert _bits(rolling(s * scale, fn, rs, mu_r, c_r, x0 * scale)) == \
+                _bits(_rolling_if(s * scale, fn, rs, mu_r, k, x0 * scale))
+            capped["rolling"] += abs(k * rs * rs * (x0 + s) * scale) > mu_r * rs * fn
         assert _bits(rolling(s, fn, rs, 0.0, c_r, x0)) == _bits(_rolling_if(s, fn, rs, 0.0, k, x0))
+    # both outcomes well represented
+    assert 0.2 * len(cases) < capped["tangential"] < 0.8 * len(cases)
+    assert 0.2 * 3 * len(cases) < capped["rolling"] < 0.8 * 3 * len(cases)
     # the caps met exactly: kT = 4, mu = 0.5, F_n = 1: f = 0.5 at xi = 0.125; k_r = 1 at
     # R* = 0.5, cap = 0.1 * 0.5 = 0.05 at phi = 0.05
     for x in (0.125, -0.125):
