@@ -450,9 +450,10 @@ def run_summary(run) -> str:
     from granucol.io.runfile import _plain
     made = f"granucol {_plain(creator['version'])}, H5MD {h5md}, by {_plain(f['h5md/author'].attrs['name'])}"
     if run.stage == "collapse":
-        ended = (f"arrested at t* = {attrs['arrest_time']:.1f}" if attrs.get("arrested")
+        state = run.state()   # what analyze reads: the end from the final state itself
+        ended = (f"arrested at t* = {attrs.get('arrest_time', math.nan):.1f}" if attrs.get("arrested")
                  else "not arrested (stopped at run.max_time)")
-        end = (f"end t* = {attrs['end_time']:.1f}, {int(attrs['steps'])} steps of "
+        end = (f"end t* = {state.time:.1f}, {state.step} steps of "
                f"dt = {prm['dt']:.3g} t*")
     else:
         ended = f"at rest at t* = {attrs.get('settle_time', float('nan')):.1f}"
@@ -478,7 +479,6 @@ def run_summary(run) -> str:
                                    f"{str(prm.get('packing_sha256'))[:12]}...); differs in: "
                                    f"{prm.get('packing_keys_differ') or 'nothing'}"))
     if run.stage == "collapse":
-        state = run.state()
         dep = measure_deposit(above_floor(state.pos, floor_top(prm)), state.radius, state.vel,
                               state.omega, state.mass)
         peak = attrs.get("max_overlap")

@@ -1,10 +1,10 @@
-"""Command line: granucol prepare | collapse | analyze | verify | bench | info | plot | movie |
-export.
+"""Command line: granucol prepare | collapse | analyze | verify | bench | sweep | info |
+compare | plot | movie | export.
 
 Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
 2 bad input (config, file, arguments), 75 another process is writing the same output (see
 io/lock.py). One module per command (stages: prepare and collapse; analyze; checks: verify
-and bench; sweep; info; plot; movie; export), each with its handlers and a ``register(sub)``
+and bench; sweep; info; compare; plot; movie; export), each with its handlers and a ``register(sub)``
 that declares its parsers; heavy imports happen inside the handlers so that --help is instant.
 """
 from __future__ import annotations
@@ -26,6 +26,7 @@ EXAMPLES = """examples:
   granucol verify --plot docs/figures      verification cases against analytic results
   granucol bench --n 5000 --threads 1,2    throughput of the collapse kernels
   granucol info configs/quick.h5           what a run file holds
+  granucol compare a.h5 b.h5               the same run? (where they first differ)
   granucol plot configs/quick.h5 --times 0,10,40 -o fig1.pdf
   granucol movie configs/quick.h5 collapse.mp4    (a GIF when ffmpeg is missing)
   granucol export configs/quick.h5 --xdmf --vtk vtk/ --lammps-dump quick.dump
@@ -33,7 +34,7 @@ EXAMPLES = """examples:
 """
 
 
-COMMANDS = ("stages", "analyze", "checks", "sweep", "info", "plot", "movie", "export")
+COMMANDS = ("stages", "analyze", "checks", "sweep", "info", "compare", "plot", "movie", "export")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -50,10 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _exit_after_failed_write(status: int):
     """End the process at once, without the HDF5 library's shutdown, when one of its writes
-    failed (io/checkpoint.py, hdf5_write_guard: the shutdown can crash on such a file). The
-    stage has already released its lock and reported; nothing else is pending."""
-    from granucol.io import checkpoint
-    if checkpoint.FAILED_WRITE:
+    failed (io/diskwrite.py: the shutdown can crash on such a file). The stage has already
+    released its lock and reported; nothing else is pending."""
+    from granucol.io import diskwrite
+    if diskwrite.FAILED_WRITE:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(status)

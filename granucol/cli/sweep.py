@@ -26,7 +26,10 @@ def _sweep(args):
     sw = sweep.load_sweep(args.sweep, quick=args.quick, output=args.output)
     if args.list:
         for m in sw.members:
-            state = "finished" if m.finished() else ("failed" if m.failed_path.exists() else "to run")
+            trouble = m.trouble()
+            state = ("finished" if trouble is None else "failed" if m.failed_path.exists()
+                     else "to run" if trouble in sweep.TO_RUN
+                     else f"damaged, runs again: {trouble}")
             print(f"{m.name}\t{state}\t{m.toml}")
         return 0
     status = 0

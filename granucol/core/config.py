@@ -99,6 +99,19 @@ def _rolling(v):
         f"a typo?)")
 
 
+SEED_LIMIT = 2 ** 63   # seeds are stored as 64-bit signed integers in the run files
+
+
+def _seed(v):
+    return None if 0 <= v < SEED_LIMIT else "must be in [0, 2**63 - 1] (stored as a 64-bit integer)"
+
+
+def _settled_fraction(v):
+    return None if 0.5 <= v < 1 else (
+        "must be in [0.5, 1): the area fraction the column settles to (random disk packings "
+        "settle at about 0.8); below 0.5 the column is sized far wider than it settles")
+
+
 PACKINGS = ("random", "file")
 
 
@@ -133,7 +146,7 @@ class Column:
     aspect_ratio: float = _key(2.0, "-", "target a = H0/R0; the measured a is what outputs report", _positive)
     half_width: Optional[float] = _key(None, "d", "R0, half-width between the walls; N follows (give this or n_particles)", _optional_positive)
     n_particles: Optional[int] = _key(None, "-", "N; R0 follows (give this or half_width)", _n_particles)
-    packing_fraction: float = _key(0.78, "-", "expected settled area fraction, used only to size the column from a", _fraction_open)
+    packing_fraction: float = _key(0.78, "-", "expected settled area fraction, used only to size the column from a", _settled_fraction)
     stripes: int = _key(6, "-", "number of horizontal tracer stripes of the settled column", lambda v: None if v >= 1 else "must be >= 1")
     packing: str = _key("random", "-", "'random': prepare settles disks placed at random; 'file': collapse starts from column.packing_file (no prepare stage: N, R0, H0 and stripes are the file's)", _packing)
     packing_file: Optional[str] = _key(None, "path", "with packing = 'file': a granucol prepared run file (.h5) or a LAMMPS text dump (columns id radius x y, optional vx vy omegaz stripe), relative to the config file")
@@ -188,7 +201,7 @@ class Prepare:
 
 @dataclass(frozen=True)
 class Run:
-    seed: int = _key(1, "-", "random seed (placement, sizes); same seed and config give bit-identical results", _non_negative)
+    seed: int = _key(1, "-", "random seed (placement, sizes); same seed and config give bit-identical results", _seed)
     output: str = _key("run.h5", "path", "collapse run file (relative to the config file); the settled column goes to <stem>_prepared.h5")
     integrator: str = _key("verlet", "-", "time integrator: 'verlet' (velocity Verlet, second order) or 'euler' (symplectic Euler: the same positions, velocities and energies first order)", _integrator)
     dt_fraction: float = _key(0.1, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall); default: the publication row of README 'Speed and accuracy'", _dt_fraction)
@@ -430,12 +443,50 @@ def _cross_checks(cfg: Config) -> list:
             which = "prepare.max_time" if cfg.prepare.max_time >= cfg.run.max_time else "run.max_time"
             errors.append(f"{which} = {longest!r}: {longest / prm.dt:.3g} steps of {prm.dt:.3g} t*, more than "
                           f"{MAX_STEPS:.3g}; lower it or contact.stiffness")
+        elif _interval_errors(cfg, prm.dt):
+            errors += _interval_errors(cfg, prm.dt)
         elif cfg.run.dt_fraction > limit:
             errors.append(f"run.dt_fraction = {cfg.run.dt_fraction!r}: above the measured stability limit "
                           f"{limit:.3g} of {cfg.run.integrator} for these springs (restitution "
                           f"{prm.restitution:.3g}); use run.dt_fraction <= {limit:.3g}, "
                           f"and <= {ACCURATE_DT_FRACTION:g} for accurate deposits (README, 'Speed and accuracy')")
+    if not errors and col.packing != "file":
+        errors += _placement_errors(cfg, n, r0)
     return errors
+
+
+def _interval_errors(cfg: Config, dt: float) -> list:
+    """Frame intervals shorter than a step (a frame every step fills a disk)."""
+    return [f"{key} = {v!r}: shorter than the time step dt = {dt:.3g} t* (a frame every step); "
+            f"use {key} >= {dt:.3g}, typically 1 t* or more"
+            for key, v in (("prepare.output_interval", cfg.prepare.output_interval),
+                           ("run.output_interval", cfg.run.output_interval)) if v < dt]
+
+
+def _placement_errors(cfg: Config, n: int, r0: float) -> list:
+    """A placement grid so sparse that its top disks would fall onto the settling column
+    fast enough to overlap deeper than a run allows (model.impact_overlap); the refusal
+    gives the largest pitch that passes."""
+    from granucol.core.model import MAX_OVERLAP, impact_overlap, placement_drop
+    s, k, a = cfg.material.size_spread, cfg.contact.stiffness, cfg.column.aspect_ratio
+    pitch = cfg.prepare.placement_pitch
+
+    def overlap(p):
+        return impact_overlap(placement_drop(n, r0, s, p, a)[1], s, k)
+    if overlap(pitch) <= MAX_OVERLAP:
+        return []
+    top, drop = placement_drop(n, r0, s, pitch, a)
+    what = (f"prepare.placement_pitch = {pitch!r}: disks placed up to {top:.3g} d high fall up to "
+            f"{drop:.3g} d onto the settling column, overlapping it by about {overlap(pitch):.2g} of "
+            f"the radius (a run stops at {MAX_OVERLAP:g})")
+    if overlap(1.0) > MAX_OVERLAP:
+        return [f"{what}, even at the densest pitch 1; raise contact.stiffness (now {k:g}) or "
+                f"make the column lower"]
+    lo, hi = 1.0, pitch
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if overlap(mid) <= MAX_OVERLAP else (lo, mid)
+    return [f"{what}; use prepare.placement_pitch <= {math.floor(lo * 100) / 100:g} (default 1.15)"]
 
 
 def _floor_checks(cfg: Config) -> list:
@@ -480,15 +531,24 @@ def load_config(path) -> Config:
     """Read and validate a TOML config file; GranucolError on any problem."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise GranucolError(f"{p}: config file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GranucolError(f"{p}: cannot read config: {exc}") from None
+    except OSError as exc:
+        raise GranucolError(f"{p}: cannot read config: {exc.strerror or exc}") from None
+    if raw.startswith(b"\x89HDF"):
+        raise GranucolError(f"{p}: an HDF5 file (a run file?), not a config; give the TOML config "
+                            f"the run was made from")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise GranucolError(f"{p}: not a text file, not a config ({exc.reason} at byte {exc.start})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GranucolError(f"{p}: malformed TOML: {exc}") from None
+    if "sweep" in data and "axes" in data:
+        raise GranucolError(f"{p}: a sweep file, not a config; run it with 'granucol sweep {p}'")
     return build_config(data, source=str(p), text=text)
 
 

@@ -20,6 +20,28 @@ def mean_disk_area(size_spread: float) -> float:
     return math.pi / 4.0 * (1.0 + size_spread ** 2 / 3.0)
 
 
+MAX_OVERLAP = 0.2   # a contact deeper than this fraction of the smaller radius is a blow-up
+
+
+def placement_drop(n: int, half_width: float, size_spread: float, pitch: float,
+                   aspect_ratio: float) -> tuple[float, float]:
+    """(top of the placement grid, the largest fall onto the settling column), in d, for
+    the grid of pipeline.stages.place_disks: rows of cells pitch * d_max high, the column
+    settling to about H0 = aspect_ratio * R0."""
+    dmax = 1.0 + size_spread
+    ncols = max(int(2.0 * half_width / (pitch * dmax)), 1)
+    top = math.ceil(n / ncols) * pitch * dmax
+    return top, max(top - aspect_ratio * half_width, 0.0)
+
+
+def impact_overlap(drop: float, size_spread: float, stiffness: float) -> float:
+    """Overlap, as a fraction of the radius, of the smallest disk after falling ``drop`` d
+    onto resting disks or the floor: the linear loading spring's delta = v sqrt(m / kL) with
+    v = sqrt(2 g drop) (m* = m: the disk hit is held by those under it; an upper estimate)."""
+    r = 0.5 * (1.0 - size_spread)
+    return math.sqrt(2.0 * drop) * math.sqrt((2.0 * r) ** 2 / stiffness) / r
+
+
 def column_geometry(cfg) -> tuple[int, float]:
     """(N, R0 in d) from [column]: N from half_width and the target a, or R0 from N.
 

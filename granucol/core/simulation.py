@@ -18,6 +18,23 @@ from granucol.kernels.step import FORCES_ONLY, KICK, KICKS, REC_FX, REC_FY, kern
 from granucol.core.model import ModelParameters
 
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
+# Memory of a run, for the estimate made before it allocates (estimated_bytes): granucol bench
+# measures 651 bytes per disk at 2.6 neighbour pairs per disk (its bytes_per_particle).
+BYTES_PER_DISK = 500    # the State, the slot arrays, the books
+BYTES_PER_PAIR = 200    # neighbour lists, the pair record and history, the history table at a rebuild
+DENSEST_PACKING = 0.9069   # area fraction of hexagonally packed equal disks
+
+
+def estimated_pairs(n: int, size_spread: float, skin: float) -> float:
+    """Upper estimate of the neighbour pairs of N disks: the partners within d_max + skin of
+    each at the densest packing, at most N - 1 of them."""
+    reach = 1.0 + size_spread + skin
+    return 0.5 * n * min(max(n - 1, 0), 4.0 * DENSEST_PACKING * reach ** 2)
+
+
+def estimated_bytes(n: int, size_spread: float, skin: float) -> float:
+    """Upper estimate of the memory (bytes) a Simulation of N disks needs."""
+    return BYTES_PER_DISK * n + BYTES_PER_PAIR * estimated_pairs(n, size_spread, skin)
 
 
 @dataclass
@@ -34,6 +51,10 @@ class State:
     glued_pos [G, 2], glued_radius [G]: the fixed disks of a glued floor (core/floor.py; G = 0
     on the flat floor), never moved, outside every per-disk array above; floor_top: the
     height (d) potential energy is measured from (the row top; 0 on the flat floor).
+    ref_pos [N, 2]: where the disks stood at the last neighbour rebuild (None: unknown, or a
+    new start: the lists are built where the disks are); a Simulation built from a state
+    that has it builds its lists there, so that a resumed run rebuilds when the
+    uninterrupted one does (the same rebuild count).
     """
     pos: np.ndarray
     vel: np.ndarray
@@ -62,6 +83,7 @@ class State:
     wall_phi: np.ndarray = None
     diss_roll: np.ndarray = None
     contact_phi: np.ndarray = None
+    ref_pos: np.ndarray = None
 
     ARRAYS = ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "wall_xi",
               "wall_dmax", "diss_hyst", "diss_fric", "elastic", "contact_keys", "contact_xi",
@@ -106,7 +128,8 @@ class State:
         return State(**kw, side_walls=self.side_walls, half_width=self.half_width,
                      step=self.step, time=self.time, forces_valid=self.forces_valid,
                      glued_pos=self.glued_pos.copy(), glued_radius=self.glued_radius.copy(),
-                     floor_top=self.floor_top)
+                     floor_top=self.floor_top,
+                     ref_pos=None if self.ref_pos is None else self.ref_pos.copy())
 
 
 @dataclass
@@ -200,7 +223,10 @@ class Simulation:
             self._glued["radius"] = np.array(state.glued_radius, float)
             self._glued["mass"] = (2.0 * self._glued["radius"]) ** 2
             self._glued_by_x = np.argsort(self._glued["pos"][0], kind="stable")
-            self.active = self._reach(state.pos, state.radius)
+        self.lists_from_last_rebuild = self._lists_hold(state)
+        built_at = state.ref_pos if self.lists_from_last_rebuild else state.pos   # [N, 2]
+        if self.n_glued:
+            self.active = self._reach(built_at, state.radius)
             self.ids = np.concatenate([self.ids, state.n + self.active])
         self.disp2 = np.zeros(self.ids.size)
         self.rebuilds = 0
@@ -209,7 +235,7 @@ class Simulation:
         self._lists = None
         self._pull()
         self._rebuild(state.contact_keys, self.model.history_from_state(
-            {c: getattr(state, a) for c, a in CONTACT_HISTORY.items()}))
+            {c: getattr(state, a) for c, a in CONTACT_HISTORY.items()}), built_at)
         self._push()
         if not state.forces_valid:
             self.compute_forces(advance_history=False)
@@ -217,6 +243,15 @@ class Simulation:
             self._pull()
             self._elastic()
             self._push()
+
+    def _lists_hold(self, state: State) -> bool:
+        """Whether lists built at state.ref_pos hold for the disks where they are now: every
+        disk within half a skin of it, as the kernels keep them between rebuilds (a state
+        whose disks were moved since, or without ref_pos: build where they are)."""
+        if state.ref_pos is None or state.ref_pos.shape != state.pos.shape or not state.n:
+            return False
+        d2 = np.sum((state.pos - state.ref_pos) ** 2, axis=1)
+        return bool(np.max(d2) <= 0.25 * self.params.neighbor_skin ** 2)
 
     @property
     def fixed_from(self) -> int:
@@ -372,14 +407,17 @@ class Simulation:
         self.ids = np.ascontiguousarray(self.ids[perm])
 
     # -- neighbour list and history -------------------------------------------------------
-    def _rebuild(self, keys, rows):
+    def _rebuild(self, keys, rows, built_at=None):
         """New slot order and neighbour lists; history rows (keys by id, rows [K, H])
-        carried over."""
+        carried over. The lists are built for the positions ``built_at`` ([N, 2] by id: a
+        resumed run's positions at its last rebuild; None: where the disks are)."""
         n = self.n_all
         self._reorder()
         d = self.slots
+        at = d["pos"] if built_at is None else \
+            np.concatenate([built_at, self._glued["pos"].T if self.n_glued else np.zeros((0, 2))])[self.ids].T
         nbr_start, _, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
-            np.ascontiguousarray(d["pos"].T), d["radius"], self.params.neighbor_skin, self.ids,
+            np.ascontiguousarray(at.T), d["radius"], self.params.neighbor_skin, self.ids,
             self.fixed_from)
         tk, tr, shift = history.build_table(keys, rows)
         n_pairs = pair_i.size
@@ -395,7 +433,7 @@ class Simulation:
         self._lists = tuple(np.ascontiguousarray(a, self.kernels.index)
                             for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j,
                                       pair_start))
-        self.ref_pos = d["pos"].copy()          # [2, N], as the slots
+        self.ref_pos = np.array(at, order="C")   # [2, N], as the slots
         self.rebuilds += 1
 
     def _rebuild_now(self):
@@ -599,6 +637,9 @@ class Simulation:
         keys, cols = self.contact_history()
         st = self.state.copy()
         st.contact_keys = keys
+        mobile = self.ids < st.n
+        st.ref_pos = np.empty((st.n, 2))
+        st.ref_pos[self.ids[mobile]] = self.ref_pos[:, mobile].T
         for c, a in CONTACT_HISTORY.items():
             setattr(st, a, cols[c])
         return st

@@ -46,6 +46,7 @@ import numpy as np
 from granucol import __version__
 from granucol.errors import GranucolError
 from granucol.core.simulation import Energies, State
+from granucol.io.diskwrite import hdf5_write_guard
 
 FORMAT = 2
 READ_FORMATS = (1, 2)   # formats this version reads
@@ -91,10 +92,26 @@ def _append(group, step, time, value):
     group["value"][n] = value
 
 
+def _guarded(method):
+    """A RunWriter method whose HDF5 writes may fail (a full disk): under hdf5_write_guard."""
+    def guarded(self, *args, **kw):
+        try:
+            with hdf5_write_guard():
+                return method(self, *args, **kw)
+        except (OSError, RuntimeError):
+            self.failed = True   # the file is not to be touched again (abandon)
+            raise
+    guarded.__doc__, guarded.__name__ = method.__doc__, method.__name__
+    return guarded
+
+
 class RunWriter:
     """Writes one run file (a prepared column or a collapse) as it goes, under the name
-    '<name>.partial' until ``finish``."""
+    '<name>.partial' until ``finish``. Every method that writes runs under
+    diskwrite.hdf5_write_guard: a failed write raises OSError or RuntimeError and nothing
+    else reaches stderr."""
 
+    @_guarded
     def __init__(self, path: Path, stage: str, config_text: str, parameters: dict,
                  state: State, source_ids=None):
         self.path = Path(path)
@@ -148,13 +165,14 @@ class RunWriter:
         self.tmp = partial_path(self.path)
         self.tmp.unlink(missing_ok=True)
         copy_new(source, self.tmp)
-        self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
-        if "checkpoint" in self.f["granucol"]:
-            del self.f["granucol/checkpoint"]
-        del self.f["parameters/config"]
-        self.f["parameters"].create_dataset("config", data=config_text)
-        self.f["granucol"].attrs["config_sha256"] = config_digest(config_text)
-        self._bind()
+        with hdf5_write_guard():
+            self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
+            if "checkpoint" in self.f["granucol"]:
+                del self.f["granucol/checkpoint"]
+            del self.f["parameters/config"]
+            self.f["parameters"].create_dataset("config", data=config_text)
+            self.f["granucol"].attrs["config_sha256"] = config_digest(config_text)
+            self._bind()
         return self
 
     def _bind(self):
@@ -176,6 +194,7 @@ class RunWriter:
     def n_frames(self) -> int:
         return int(self.position["step"].shape[0])
 
+    @_guarded
     def append_frame(self, state: State, energies: Energies):
         """One trajectory frame and one row of every energy."""
         step, time = state.step, state.time
@@ -185,37 +204,47 @@ class RunWriter:
         for name, fieldname in zip(ENERGY_NAMES, _ENERGY_FIELDS):
             _append(self.energy[name], step, time, getattr(energies, fieldname))
 
+    @_guarded
     def flush(self):
         self.f.flush()
 
+    @_guarded
     def write_log(self, lines):
         """Store the stage's log (a list of text lines) as granucol/log (see write_log)."""
         write_log(self.f["granucol"], lines)
 
+    @_guarded
     def suspend(self):
         """Close the partial file (a complete, consistent HDF5 file on disk, for copying)."""
         self.f.close()
 
+    @_guarded
     def resume(self):
         """Open the partial file again after ``suspend``."""
         self.f = h5py.File(self.tmp, "r+", libver=LIBVER)
         self._bind()
 
+    @_guarded
     def finish(self, state: State, results: dict):
-        """Write the final state and results, close, and move the file into place."""
+        """Write the final state and results, close, flush the bytes to the disk (fsync) and
+        move the file into place (then fsync its folder, so that the rename lasts too)."""
         g = self.f["granucol"]
         write_state(g, state)
         for k, v in results.items():
             g.attrs[k] = v
         g.attrs["complete"] = True
         self.f.close()
+        fsync_path(self.tmp)
         os.replace(self.tmp, self.path)
+        fsync_path(self.path.parent)
+
+    failed = False   # a write failed: HDF5 can crash on any further access but the close
 
     def abandon(self, log_lines=None):
         """Close without moving into place (the .partial file stays for inspection, with the
-        log when given)."""
+        log when given and the file can still take it)."""
         try:
-            if log_lines is not None:
+            if log_lines is not None and not self.failed:
                 self.write_log(log_lines)
         except Exception:  # noqa: BLE001 - a full disk, ...: the log is not essential
             pass
@@ -223,6 +252,78 @@ class RunWriter:
             self.f.close()
         except Exception:  # noqa: BLE001 - closing after a failure
             pass
+
+
+def fsync_path(path: Path):
+    """Flush a file's (or a folder's) bytes to the disk."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    except OSError:   # some file systems cannot fsync a folder; the file's own fsync stands
+        if not Path(path).is_dir():
+            raise
+    finally:
+        os.close(fd)
+
+
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def damage(path, checkpoint: bool = False):
+    """None when ``path`` is a whole granucol run file (with ``checkpoint``: a whole
+    checkpoint): it opens and every checksum and shape passes (RunFile); else the reason, one
+    line. The one test of "done" that resume, the sweep and --list share."""
+    try:
+        RunFile(path, checkpoint=checkpoint).close()
+    except GranucolError as exc:
+        text = str(exc)
+        return text[len(f"{path}: "):] if text.startswith(f"{path}: ") else text
+    return None
+
+
+def kind_of(path) -> str:
+    """What a file at a run's output is: 'granucol' (a file granucol wrote: it opens as
+    HDF5 with granucol's creator, whole or not), 'damaged' (an HDF5 signature, or empty, but
+    it does not open: a truncated or corrupted file), 'foreign' (anything else: another
+    program's HDF5 file, a text file, a folder, ...) or 'missing'."""
+    path = Path(path)
+    if not path.exists():
+        return "missing"
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(len(HDF5_SIGNATURE))
+    except OSError:
+        return "foreign"
+    if not head:
+        return "damaged"
+    if head != HDF5_SIGNATURE:
+        return "foreign"
+    try:
+        f = h5py.File(path, "r")
+    except Exception:  # noqa: BLE001 - h5py raises OSError, sometimes others
+        return "damaged"
+    try:
+        try:
+            creator = _plain(f["h5md/creator"].attrs["name"])
+        except Exception:  # noqa: BLE001 - KeyError: not ours; OSError: a damaged header
+            return "granucol" if "granucol" in f and "format" in f["granucol"].attrs else "foreign"
+        return "granucol" if creator == "granucol" else "foreign"
+    finally:
+        f.close()
+
+
+def set_aside(path) -> Path:
+    """Move a damaged file out of the way to '<name>.damaged' (or '<name>.damaged.2', ...;
+    never over an earlier one) and return where it went: damaged files are kept, never
+    deleted."""
+    path = Path(path)
+    target = path.with_name(path.name + ".damaged")
+    k = 1
+    while target.exists():
+        k += 1
+        target = path.with_name(f"{path.name}.damaged.{k}")
+    os.replace(path, target)
+    return target
 
 
 def copy_new(source: Path, target: Path):
@@ -267,6 +368,8 @@ def write_state(group, state: State):
     s.attrs["step"] = int(state.step)
     s.attrs["time"] = float(state.time)
     s.attrs["forces_valid"] = bool(state.forces_valid)
+    if state.ref_pos is not None:
+        _data(s, "ref_pos", state.ref_pos).attrs["unit"] = "d"
     if state.n_glued:   # the glued floor (files without it: a flat floor)
         _data(s, "glued_pos", state.glued_pos).attrs["unit"] = "d"
         _data(s, "glued_radius", state.glued_radius).attrs["unit"] = "d"
@@ -276,6 +379,8 @@ def write_state(group, state: State):
 def read_state(group) -> State:
     s = group["state"]
     kw = {name: s[name][()] for name in State.ARRAYS if name in s or name not in State.OPTIONAL}
+    if "ref_pos" in s:
+        kw["ref_pos"] = s["ref_pos"][()]
     if "glued_pos" in s:
         kw.update(glued_pos=s["glued_pos"][()], glued_radius=s["glued_radius"][()],
                   floor_top=float(s.attrs["floor_top"]))
@@ -369,6 +474,8 @@ class RunFile:
             shape = (n, 2) if name in ("pos", "vel", "force") else (n, 3) if name.startswith("wall_") \
                 else k if name.startswith("contact_") else (n,)
             want[f"{g.name}/state/{name}"] = shape
+        if f"{g.name}/state/ref_pos" in f:
+            want[f"{g.name}/state/ref_pos"] = (n, 2)
         if f"{g.name}/state/glued_pos" in f:
             n_glued = f[f"{g.name}/state/glued_radius"].shape[0]
             want[f"{g.name}/state/glued_pos"] = (n_glued, 2)

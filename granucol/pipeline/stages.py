@@ -31,9 +31,11 @@ whether a checkpoint may be continued is config.config_differences(..., "resume"
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
+import shutil
 import signal
 import tempfile
 import time as _time
@@ -42,18 +44,17 @@ from pathlib import Path
 import numpy as np
 
 from granucol.analysis import deposit as analysis
-from granucol.io import checkpoint
+from granucol.io import checkpoint, diskwrite
 from granucol.io.checkpoint import Checkpointer, ResumeState, checkpoint_path
 from granucol.core.config import Config, config_differences, config_from_text, config_warnings
 from granucol.errors import BlowUp, GranucolError, Interrupted, SimulationError
 from granucol.io.lock import OutputLock
 from granucol.core.floor import floor_record, row_for
-from granucol.core.model import column_geometry, model_parameters, si_scales
+from granucol.core.model import MAX_OVERLAP, column_geometry, model_parameters, si_scales
 from granucol.core.progress import Reporter
-from granucol.io.runfile import RunFile, RunWriter
-from granucol.core.simulation import Simulation, State
+from granucol.io.runfile import ENERGY_NAMES, RunFile, RunWriter, damage, kind_of, set_aside
+from granucol.core.simulation import Simulation, State, estimated_bytes, estimated_pairs
 
-MAX_OVERLAP = 0.2      # a contact deeper than this fraction of the smaller radius is a blow-up
 ENERGY_MARGIN = 0.05   # fraction of the energy above the floor that kinetic energy may exceed
 
 
@@ -79,15 +80,29 @@ def place_disks(n: int, half_width: float, size_spread: float, pitch: float, rng
     return np.column_stack([x, y]), 0.5 * diam
 
 
+def _foreign(out: Path) -> GranucolError:
+    return GranucolError(f"{out}: a file granucol did not write is in the way (not a granucol run "
+                         f"file); move it away or set run.output to another path (--overwrite "
+                         f"replaces only granucol's own files)")
+
+
 def _preflight(cfg: Config, out: Path, overwrite: bool, resume: bool, what: str, command: str):
-    """Checks made before any work: existing files, an unfinished run, a writable place."""
+    """Checks made before any work: existing files (a foreign file is never replaced), an
+    unfinished run, a writable place."""
     ck = checkpoint_path(out)
-    if out.exists() and not overwrite and not resume:
-        raise GranucolError(f"{out}: {what} exists already; pass --overwrite to replace it")
+    if out.is_file():
+        if kind_of(out) == "foreign":
+            raise _foreign(out)
+        why = None if overwrite or resume else damage(out)
+        if why:
+            raise GranucolError(f"{out}: a damaged run file is in the way ({why}); "
+                                f"'granucol {command} {cfg.source or '<config>'} --resume' moves it "
+                                f"aside and continues, --overwrite replaces it")
+        if not overwrite and not resume:
+            raise GranucolError(f"{out}: {what} exists already; pass --overwrite to replace it")
     if ck.exists() and not overwrite and not resume:
         raise GranucolError(f"{ck}: an unfinished run's checkpoint exists; continue it with "
                             f"'granucol {command} {cfg.source} --resume' or pass --overwrite to start again")
-    where = f"{cfg.source}: run.output = {cfg.run.output!r}" if cfg.source else f"run.output = {cfg.run.output!r}"
     try:
         if out.is_dir():
             raise IsADirectoryError(21, "Is a directory")
@@ -96,9 +111,66 @@ def _preflight(cfg: Config, out: Path, overwrite: bool, resume: bool, what: str,
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise GranucolError(f"{where}: cannot write {out} ({exc.strerror or exc})") from None
+        raise _unwritable(cfg, out, exc) from None
     if overwrite and not resume:
         Checkpointer(ck, "").discard()
+
+
+def _unwritable(cfg: Config, out: Path, exc: OSError) -> GranucolError:
+    """The refusal of an output that cannot be written, naming the config and its key."""
+    where = f"{cfg.source}: run.output = {cfg.run.output!r}" if cfg.source else f"run.output = {cfg.run.output!r}"
+    why = exc.strerror or str(exc)
+    blocker = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:
+        why = f"{blocker} is a file, not a folder"
+    return GranucolError(f"{where}: cannot write {out} ({why}); change run.output or the "
+                         f"folder's permissions")
+
+
+def _available_memory() -> float:
+    """Bytes of memory this machine can give a new allocation (MemAvailable; else all of it)."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return math.inf
+
+
+FRAME_SERIES = 5   # doubles per disk in a frame: position (2), velocity (2), angular velocity
+
+
+def _check_resources(cfg: Config, n: int, out: Path, prefix: str, interval: float, max_time: float):
+    """Refuse, before anything is allocated, a run whose neighbour lists cannot fit in the
+    memory this machine has, or whose run file could outgrow the free disk space by its
+    max_time (frames every ``interval`` t*), naming the keys that drive each."""
+    where = f"{cfg.source}: " if cfg.source else ""
+    need = estimated_bytes(n, cfg.material.size_spread, cfg.run.neighbor_skin)
+    have = _available_memory()
+    if need > have:
+        raise GranucolError(
+            f"{where}run.neighbor_skin = {cfg.run.neighbor_skin!r}: {n} disks would need about "
+            f"{need / 1e9:.3g} GB for their neighbour lists (about "
+            f"{estimated_pairs(n, cfg.material.size_spread, cfg.run.neighbor_skin):.3g} pairs), more "
+            f"than the {have / 1e9:.3g} GB available; use a skin of a fraction of a disk (default 0.3) "
+            f"or fewer disks")
+    frames = math.floor(max_time / interval) + 2
+    size = frames * (FRAME_SERIES * 8.0 * n + len(ENERGY_NAMES) * 24.0)
+    try:
+        free = float(shutil.disk_usage(out.parent if out.parent.exists() else Path.cwd()).free)
+    except OSError:
+        return
+    if size > free:
+        raise GranucolError(
+            f"{where}{prefix}.output_interval = {interval!r}: by {prefix}.max_time = {max_time:g} t* the "
+            f"run file could hold {frames} frames of {n} disks, about {size / 1e9:.3g} GB, more than "
+            f"the {free / 1e9:.3g} GB free at {out.parent}; raise {prefix}.output_interval or lower "
+            f"{prefix}.max_time (runs stop at arrest, often before it)")
 
 
 class _Signals:
@@ -263,18 +335,28 @@ class _Session:
         if isinstance(exc, SimulationError):
             return type(exc)(f"{exc}; {self.kept()}")
         if isinstance(exc, (OSError, RuntimeError)):
-            checkpoint.note_failed_write()
-            return SimulationError(f"{self.out}: writing the run failed ({checkpoint.write_failure(exc, self.out)}); "
+            diskwrite.note_failed_write()
+            return SimulationError(f"{self.out}: writing the run failed ({diskwrite.write_failure(exc, self.out)}); "
                                    f"{self.kept()}")
         return exc
 
 
-def _output_lock(out: Path, rep: Reporter, command: str, cfg: Config) -> OutputLock:
+@contextlib.contextmanager
+def _output_lock(out: Path, rep: Reporter, command: str, cfg: Config):
     """The lock of a stage's output (see lock.py): held from before any file of it is looked
-    at until the stage has ended; a stale lock's take-over is a warning line of the log."""
-    return OutputLock.for_output(out, on_stale=rep.warning, advice=(
+    at until the stage has ended; a stale lock's take-over is a warning line of the log. A
+    lock file that cannot be made (a read-only or missing folder) is the output's refusal."""
+    lock = OutputLock.for_output(out, on_stale=rep.warning, advice=(
         f"wait for it to finish, or stop it (kill PID: it writes a checkpoint) and continue "
         f"with 'granucol {command} {cfg.source or '<config>'} --resume'"))
+    try:
+        lock.__enter__()
+    except OSError as exc:
+        raise _unwritable(cfg, out, exc) from None
+    try:
+        yield lock
+    finally:
+        lock.__exit__(None, None, None)
 
 
 def _check_finished(out: Path, ses: _Session):
@@ -295,11 +377,23 @@ def _warn(cfg: Config, rep: Reporter):
         rep.warning(text)
 
 
-def _finish_early(out: Path, rep: Reporter) -> Path:
-    """--resume when the file is there already: nothing to do."""
-    Checkpointer(checkpoint_path(out), "").discard()
-    rep.message(f"{out} is complete already; nothing to resume")
-    return out
+def _finish_early(out: Path, rep: Reporter) -> bool:
+    """--resume when the run file is there already: a whole file (every checksum read) means
+    nothing to do, and its checkpoint goes (True); a damaged one is moved aside, never
+    deleted, and the stage goes on from its checkpoint, or from the start (False). A file
+    granucol did not write is refused."""
+    if kind_of(out) == "foreign":
+        raise _foreign(out)
+    why = damage(out)
+    if why is None:
+        Checkpointer(checkpoint_path(out), "").discard()
+        rep.message(f"{out} is complete already; nothing to resume")
+        return True
+    moved = set_aside(out)
+    going_on = ("continuing from its checkpoint" if checkpoint_path(out).exists()
+                else "no checkpoint: running it again")
+    rep.warning(f"{out} does not pass its checks ({why}); moved it to {moved}; {going_on}")
+    return False
 
 
 def _derived_parameters(cfg: Config, params, n: int, r0: float) -> dict:
@@ -327,12 +421,18 @@ def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: 
         rep.message(f"no prepared column at {path}: preparing it first")
         prepare(cfg, overwrite=overwrite, quiet=rep.quiet, resume=resume, verbose=rep.verbose,
                 _command="collapse")
-    elif checkpoint_path(path).exists():
+    elif checkpoint_path(path).exists() or (resume and damage(path)):
         # a prepare stopped between moving its finished file into place and removing its
-        # checkpoint: the prepare stage, under its output's lock, finds the file complete and
-        # removes the checkpoint (_finish_early)
+        # checkpoint, or a prepared file damaged since: the prepare stage, under its output's
+        # lock, finds the file whole and removes the checkpoint, or moves the file aside and
+        # continues or prepares again (_finish_early)
         prepare(cfg, quiet=rep.quiet, resume=True, verbose=rep.verbose, _command="collapse")
-    with RunFile(path) as pf:
+    try:
+        pf = RunFile(path)
+    except GranucolError as exc:
+        raise GranucolError(f"{exc}; 'granucol collapse {cfg.source or '<config>'} --resume' moves it "
+                            f"aside and prepares the column again") from None
+    with pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
         diff = config_differences(config_from_text(pf.config_text, source=str(path)), cfg, "physics")
@@ -352,6 +452,7 @@ class _Stage:
     name = ""          # checkpoint stage and reporter label: "prepare" | "collapse"
     file_stage = ""    # the run file's stage attribute: "prepared" | "collapse"
     what = ""          # the output, in words, for preflight messages
+    config_table = ""  # the table of its output_interval and max_time keys
 
     def __init__(self, cfg: Config, rep: Reporter, command: str):
         self.cfg, self.rep, self.command = cfg, rep, command
@@ -407,6 +508,7 @@ class _Prepare(_Stage):
     """Settle a column between walls (see the module docstring for the rest criterion)."""
 
     name, file_stage, what = "prepare", "prepared", "the prepared column"
+    config_table = "prepare"
 
     def output(self) -> Path:
         return self.cfg.prepared_path
@@ -496,6 +598,7 @@ class _Collapse(_Stage):
     """Remove the walls of the prepared column (or of a packing file) and run to arrest."""
 
     name, file_stage, what = "collapse", "collapse", "the run file"
+    config_table = "run"
 
     def output(self) -> Path:
         return self.cfg.output_path
@@ -511,6 +614,7 @@ class _Collapse(_Stage):
             state, self.prep = self.packing.state, self.packing.parameters
             self.rep.message(self.packing.describe())
         state.step, state.time = 0, 0.0
+        state.ref_pos = None   # the collapse builds its lists where the disks are
         state.diss_hyst[:] = 0.0
         state.diss_fric[:] = 0.0
         self.glued_radius = state.glued_radius
@@ -615,8 +719,8 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
     holds the output's lock."""
     cfg, rep, command = stage.cfg, stage.rep, stage.command
     out = stage.output()
-    if resume and out.exists():
-        return _finish_early(out, rep)
+    if resume and out.exists() and _finish_early(out, rep):
+        return out
     stage.before_preflight(out, resume)
     _preflight(cfg, out, overwrite, resume, stage.what, command)
     params = model_parameters(cfg)
@@ -624,15 +728,20 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
     resumed = checkpoint.load(ses.ckpt.path, stage.name, cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:
         state, memo = resumed.state, resumed.memo
+        _check_resources(cfg, state.n, out, stage.config_table, stage.output_interval(), stage.max_time())
         stage.resumed(resumed)
         rep.lines[:0] = resumed.log   # the checkpoint's log comes first
         rep.message(f"resuming from {resumed.path} at t* = {state.time:.2f}")
-        sim = Simulation(state, params)
-        sim.rebuilds += int(memo.rebuilds)
+        sim = Simulation(state, params)   # its lists built where the run's last ones were
+        if sim.lists_from_last_rebuild:
+            sim.rebuilds = int(memo.rebuilds)
+        else:   # a checkpoint of an older version: the lists are built anew here
+            sim.rebuilds += int(memo.rebuilds)
     else:
         if resume:
             rep.message(f"no checkpoint at {ses.ckpt.path}: starting from the beginning")
         state, memo = stage.fresh(params, resume, overwrite)
+        _check_resources(cfg, state.n, out, stage.config_table, stage.output_interval(), stage.max_time())
         sim = Simulation(state, params)
         stage.arm(sim, memo)
         rep.message(stage.opening(params, state.n))

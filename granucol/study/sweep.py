@@ -114,8 +114,47 @@ class Member:
     def failed_path(self) -> Path:
         return self.run.with_suffix(".failed")
 
+    def trouble(self):
+        """Why the member is not finished, one line, or None when it is: its run file is
+        whole (every checksum read: the test resume makes, runfile.damage) and its report
+        reads as one. "not run yet" when neither file is there."""
+        if not self.run.exists():
+            return "not run yet"
+        why = _run_damage(self.run)
+        if why:
+            return f"{self.run.name} does not pass its checks ({why})"
+        if not self.report_path.exists():
+            return "no report yet"
+        return _report_damage(self)
+
     def finished(self) -> bool:
-        return self.run.exists() and self.report_path.exists()
+        return self.trouble() is None
+
+
+TO_RUN = ("not run yet", "no report yet")   # Member.trouble of a member that has not finished
+_WHOLE = set()   # (path, size, mtime) of run files that passed their checks in this process
+
+
+def _run_damage(path: Path):
+    """runfile.damage of a member's run file, read once per process while it is unchanged."""
+    from granucol.io.runfile import damage
+    st = path.stat()
+    key = (str(path), st.st_size, st.st_mtime_ns)
+    if key in _WHOLE:
+        return None
+    why = damage(path)
+    if why is None:
+        _WHOLE.add(key)
+    return why
+
+
+def _report_damage(m: "Member"):
+    """None when the member's report reads and gives a table row; else why not."""
+    try:
+        member_row(m, json.loads(m.report_path.read_text()))
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        return f"{m.report_path.name} does not read ({type(exc).__name__}: {str(exc)[:80]})"
+    return None
 
 
 @dataclass
@@ -533,8 +572,10 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
     total = len(sw.members)
     # the largest members first (a member's cost grows about as N), so that the last minutes
     # are not one long member alone on one core while the other slots idle
-    todo = sorted((m for m in sw.members if not m.finished()), key=lambda m: -m.n_particles)
-    skipped = [m.name for m in sw.members if m.finished()]
+    trouble = {m.name: m.trouble() for m in sw.members}
+    _set_aside_damaged(sw, trouble, log)
+    todo = sorted((m for m in sw.members if trouble[m.name]), key=lambda m: -m.n_particles)
+    skipped = [m.name for m in sw.members if not trouble[m.name]]
     result = {"done": [], "skipped": skipped, "failed": [], "interrupted": []}
     if not todo:
         log(f"sweep {sw.name}: all {total} members finished already")
@@ -612,6 +653,23 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
     return result
 
 
+def _set_aside_damaged(sw: Sweep, trouble: dict, log):
+    """Members whose run file or report is damaged run again: a damaged report is moved
+    aside here ('.damaged', never deleted); a damaged run file is moved aside by the
+    member's own collapse --resume, which continues from its checkpoint (stages.py)."""
+    from granucol.io.runfile import set_aside
+    for m in sw.members:
+        why = trouble[m.name]
+        if not why or why in TO_RUN:
+            continue
+        if why.startswith(m.report_path.name):
+            moved = set_aside(m.report_path)
+            log(f"warning: {m.name}: {why}; moved it to {moved.name}; the member runs again")
+        else:
+            log(f"warning: {m.name}: {why}; the member runs again (its collapse moves the file "
+                f"aside and continues from its checkpoint)")
+
+
 # -- results ------------------------------------------------------------------------------------
 def member_row(m: Member, rep: dict) -> dict:
     """One table row: the varied parameters, then the measured values."""
@@ -659,10 +717,11 @@ def collect(sw: Sweep) -> tuple:
     """Rows of the finished members, and the names of the unfinished/failed ones."""
     rows, missing = [], []
     for m in sw.members:
-        if m.finished():
+        trouble = m.trouble()
+        if trouble is None:
             rows.append(member_row(m, json.loads(m.report_path.read_text())))
         else:
-            why = m.failed_path.read_text().splitlines()[1] if m.failed_path.exists() else "not run yet"
+            why = m.failed_path.read_text().splitlines()[1] if m.failed_path.exists() else trouble
             missing.append({"name": m.name, "why": why})
     return rows, missing
 
@@ -752,11 +811,11 @@ def format_summary(doc: dict) -> str:
                      f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
                      f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}"
                      + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
-    failed = [m for m in doc["unfinished"] if m["why"] != "not run yet"]
+    failed = [m for m in doc["unfinished"] if m["why"] not in TO_RUN]
     for m in failed:
         lines.append(f"  failed: {m['name']} ({m['why']})")
     if len(doc["unfinished"]) > len(failed):
-        lines.append(f"  not run yet: {len(doc['unfinished']) - len(failed)} members")
+        lines.append(f"  not finished yet: {len(doc['unfinished']) - len(failed)} members")
     lines += [f"  warning: {w}" for w in doc.get("warnings", [])]
     return "\n".join(lines)
 
