@@ -65,7 +65,7 @@ def test_lammps_dump_is_read_in_units_of_the_mean_diameter_and_tiled(tmp_path):
 
 
 def test_lammps_damping_gives_the_restitution():
-    spec = importlib.util.spec_from_file_location("bvl", ROOT / "scripts" / "bench_vs_lammps.py")
+    spec = importlib.util.spec_from_file_location("bvl", ROOT / "benchmarks" / "bench_vs_lammps.py")
     bvl = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bvl)
     kn, m = 7e5, 0.5

@@ -24,7 +24,7 @@ CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "contact_properti
 HEAP, HEAP_GLUED = CONFIGS / "heap.toml", CONFIGS / "heap_glued.toml"
 # docs/contact_properties/heap.csv, flat floor, a = 0.5: the two-seed mean flank angle (deg) at
 # mu = 0.57, mu_r = 0.2, and the seed-to-seed sd of one run's mean angle pooled over the ten
-# (mu, mu_r) settings there (scripts/heap_table.py). A single run differs from a two-seed mean
+# (mu, mu_r) settings there (studies/heap_table.py). A single run differs from a two-seed mean
 # with sd SEED_SD * sqrt(1 + 1/2) = 1.07 deg; the tolerance is three of those.
 MEAN_057_02 = 19.80
 SEED_SD = 0.87

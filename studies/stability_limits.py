@@ -10,7 +10,7 @@
     or --column, repeatable) with their walls removed, 30 t*, checked by the run-time Guard.
     Fails when it blows up.
 
-    python scripts/stability_limits.py [--column members/mu0.57_seed1_prepared.h5] [--out docs]
+    python studies/stability_limits.py [--column members/mu0.57_seed1_prepared.h5] [--out docs]
 """
 from __future__ import annotations
 

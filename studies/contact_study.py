@@ -23,7 +23,7 @@ Settings are compared with the surface measures (README "Outputs": H0 and H_f fr
 window, the 99 % mass edge) over arrested members; a member that did not arrest is counted and
 named, not fitted.
 
-    python scripts/contact_study.py \
+    python studies/contact_study.py \
         configs/zenit2005/sweep_fast.toml=PATH configs/contact_properties/rolling.toml ...
 (``FILE=DIR``: the sweep's output folder is DIR instead of the one its file names.) Members
 whose run files are gone come from the committed tables of an earlier run, ``--previous

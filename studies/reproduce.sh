@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The reproduction of Zenit (2005), Figures 3 and 4, in resumable steps: run it again after a
 # kill or a reboot and it goes on where it stopped (finished members are skipped).
-#   nohup scripts/reproduce.sh > sweep_runs/reproduce.log 2>&1 &
+#   nohup studies/reproduce.sh > sweep_runs/reproduce.log 2>&1 &
 # Then docs/reproduction/ is refreshed from what has finished with
-#   scripts/reproduce.sh --results
+#   studies/reproduce.sh --results
 set -uo pipefail
 cd "$(dirname "$0")/.."
 sweeps=(configs/zenit2005/sweep_n600.toml configs/zenit2005/sweep.toml

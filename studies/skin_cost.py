@@ -3,7 +3,7 @@
 column with several skins, CPU time and rebuilds per 1000 steps. The results are bit-identical
 whatever the skin (checked here on the final state), so the skin costs no accuracy.
 
-    python scripts/skin_cost.py sweep_runs/speed_accuracy_reference/members/mu0.57_seed1 [--time 10]
+    python studies/skin_cost.py sweep_runs/speed_accuracy_reference/members/mu0.57_seed1 [--time 10]
 """
 import argparse
 import dataclasses

@@ -10,7 +10,7 @@ exponent and one a_crit per friction. This prints, over the arrested members of 
   free level below a_crit (H_f = k H0 there, k fitted), over all members and over those up
   to a largest a (--a-max), each with a bootstrap standard deviation over members.
 
-    python scripts/height_exponents.py docs/reproduction/results.csv --ranges 0.4-3,3-15,5-15
+    python studies/height_exponents.py docs/reproduction/results.csv --ranges 0.4-3,3-15,5-15
 """
 from __future__ import annotations
 

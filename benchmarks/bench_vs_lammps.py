@@ -1,24 +1,29 @@
 #!/usr/bin/env python3
 """granucol against LAMMPS (GRANULAR package) on the very same settled column, in one run.
 
-Both codes start from identical positions (granucol's bench scene, or --scene DUMP), with
-kn d/(m g) = 7e5, kt = 2/7 kn, eps = 0.75, mu = 0.57, dt = t_c/50 (granucol's dt, used by both),
-gravity, a frictional floor, no side walls, disks with I = m r^2/2. LAMMPS runs in its reduced
-(lj) units with d = m = g = 1, which are granucol's internal units, so every number is the
-same in both input decks. LAMMPS's laws are spring-dashpots (hooke), granucol's the
-Walton-Braun hysteretic spring: the same cost class per contact, not the same physics.
+Both codes start from identical positions (--scene DUMP, by default
+benchmarks/data/lammps_column_N5000.txt, 5000 disks settled by LAMMPS, tiled side by side to
+N; an N below its size runs granucol's own settled column of N disks, prepared once and
+cached), with kn d/(m g) = 7e5, kt = 2/7 kn, eps = 0.75, mu = 0.57, dt = t_c/50 (granucol's
+dt, used by both), gravity, a frictional floor, no side walls, disks with I = m r^2/2. LAMMPS
+runs in its reduced (lj) units with d = m = g = 1, which are granucol's internal units, so
+every number is the same in both input decks. LAMMPS's laws are spring-dashpots (hooke),
+granucol's the Walton-Braun hysteretic spring: the same cost class per contact, not the same
+physics.
 
-The ceiling probe (../shared/ceiling/probe.py, a bare Numba step of granucol's law) runs on
-the same disks in this process (its own skin, 0.1 d by default; granucol's dt), so the table
+The ceiling probe (--probe PATH, a bare Numba step of granucol's law that is not part of this
+repository; default $GRANUCOL_PROBE or ../shared/ceiling/probe.py beside it) runs on the
+same disks in this process (its own skin, 0.1 d by default; granucol's dt), so the table
 holds granucol, the probe and LAMMPS side by side: each round runs every code once, and the
-ratios are medians of the ratios within a round.
+ratios are medians of the ratios within a round. Without the probe's file, or without a
+LAMMPS executable, those columns are left out with a message.
 
-Needs LAMMPS with GRANULAR, e.g. `pip install lammps mpich` (in any venv: give its `lmp`
-with --lmp, or have it on PATH; mpiexec from the same place runs 2 processes).
+LAMMPS with GRANULAR: e.g. `pip install lammps mpich` (in any venv: give its `lmp` with
+--lmp, or have it on PATH; mpiexec from the same place runs 2 processes).
 
-    python scripts/bench_vs_lammps.py --n 5000,20000 --steps 5000 --lmp /work/venvs/lmp/bin/lmp
-    python scripts/bench_vs_lammps.py --scene ../shared/scenes/lammps_column_N5000.txt \
-        --styles gran/hooke/history --repeats 3 --steps 10000
+    python benchmarks/bench_vs_lammps.py --n 5000,20000 --steps 5000 --lmp /path/to/lmp
+    python benchmarks/bench_vs_lammps.py --styles gran/hooke/history --repeats 3 --steps 10000
+    python benchmarks/bench_vs_lammps.py --n 5000 --procs 1 --styles '' --no-probe --json
 """
 from __future__ import annotations
 
@@ -122,11 +127,14 @@ def run_lammps(lmp: str, procs: int, pos, radius, style: str, steps: int, dt: fl
             "pair_percent": float(pair[-1]) if pair else None}
 
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ablation  # noqa: E402  (the probe's driver, benchmarks/ablation.py)
+
+
 def run_probe(pos, radius, threads, steps, dt, skin, clock):
-    """The shared ceiling probe (../shared/ceiling/probe.py) on the same disks, in this process
-    (scripts/ablation.py's probe_on: internal units, granucol's dt)."""
+    """The ceiling probe (ablation.PROBE) on the same disks, in this process (ablation.probe_on:
+    internal units, granucol's dt)."""
     import numba
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     from ablation import probe_on
     numba.set_num_threads(threads)
     out = probe_on(pos, radius, dt, steps, skin=skin, clock=clock)
@@ -143,10 +151,15 @@ def main(argv=None):
                     help="LAMMPS pair styles, comma-separated; empty: no LAMMPS")
     ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
     ap.add_argument("--no-probe", action="store_true", help="leave out the ceiling probe")
+    ap.add_argument("--probe", default=ablation.PROBE_DEFAULT, metavar="PATH",
+                    help="the probe's probe.py (default: $GRANUCOL_PROBE or "
+                         "../shared/ceiling/probe.py beside the repository)")
     ap.add_argument("--probe-skin", type=float, default=0.1,
                     help="the probe's neighbour skin in d (its own default 0.1)")
-    ap.add_argument("--scene", help="LAMMPS text dump of a settled column (id radius mass x y, SI), "
-                                    "tiled to N; an N below its size runs granucol's own column")
+    ap.add_argument("--scene", default=str(ablation.SCENE),
+                    help="LAMMPS text dump of a settled column (id radius mass x y, SI), tiled to "
+                         "N; an N below its size runs granucol's own column (default: "
+                         "benchmarks/data/lammps_column_N5000.txt)")
     ap.add_argument("--cpu-time", action="store_true",
                     help="rates from CPU time instead of wall time (all codes): less disturbed "
                          "by other load on the machine; use with --procs 1")
@@ -155,6 +168,15 @@ def main(argv=None):
     sizes = [int(v) for v in args.n.split(",")]
     procs = [int(v) for v in args.procs.split(",")]
     styles = [s for s in args.styles.split(",") if s]
+    if styles and not (shutil.which(args.lmp) or os.access(args.lmp, os.X_OK)):
+        print(f"[bench_vs_lammps] no LAMMPS executable {args.lmp!r}: its columns are left out "
+              f"(give it with --lmp)", file=sys.stderr, flush=True)
+        styles = []
+    ablation.set_probe(None if args.no_probe else args.probe)
+    if not args.no_probe and not ablation.probe_available():
+        print(f"[bench_vs_lammps] no probe at {args.probe or '(none given)'}: its column is left "
+              f"out (give its file with --probe)", file=sys.stderr, flush=True)
+        args.no_probe = True
     dt = bench.bench_parameters().dt
     clock = time.process_time if args.cpu_time else time.perf_counter
     rows = []

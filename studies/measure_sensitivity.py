@@ -7,7 +7,7 @@ surface: SURFACE_WINDOW, the mean envelope over |x| <= 2 d), and the flat-top to
 each variant: the median and largest relative change of H_f and R_f over the members (classic
 and threshold-free measures), and the fitted a_crit and b per friction (both measures).
 
-    python scripts/measure_sensitivity.py configs/zenit2005/sweep_fast.toml [--output DIR]
+    python studies/measure_sensitivity.py configs/zenit2005/sweep_fast.toml [--output DIR]
         [--csv docs/reproduction/fast/sensitivity.csv]
 
 Prints a Markdown table; --csv writes one row per (variant, friction).

@@ -11,12 +11,19 @@ it first sinks into its softer contacts: the first phase is a transient of its o
 Prints, per mu_r, the rate (particle-steps per second, one thread, CPU time), its ratio to
 mu_r = 0 and the ratio per phase.
 
-    NUMBA_NUM_THREADS=1 python scripts/rolling_cost_settings.py [--rounds 10] [--mu-r 0,1e-6,0.1]
+    NUMBA_NUM_THREADS=1 python benchmarks/rolling_cost_settings.py [--rounds 10] [--mu-r 0,1e-6,0.1]
+    NUMBA_NUM_THREADS=1 python benchmarks/rolling_cost_settings.py \
+        --scene benchmarks/data/lammps_column_N5000.txt --n 5000 --json
+
+--scene DUMP: the replays on a settled column read from a LAMMPS text dump instead of the
+bench's own column (prepared once and cached, a few minutes the first time). --steps and
+--phases change the replays' length and snapshots (steps at the study's dt).
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 
 from granucol.checks import bench
 from granucol.core.config import Contact, Run
@@ -41,12 +48,24 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=10)
     ap.add_argument("--mu-r", default="0,1e-6,0.1", help="rolling frictions, the first the reference")
     ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--scene", metavar="DUMP", default=None,
+                    help="a LAMMPS text dump of a settled column (default: the bench's own column)")
+    ap.add_argument("--steps", type=int, default=1000, help="steps per replay")
+    ap.add_argument("--phases", default=None,
+                    help="snapshot points, steps after the warm-up at the study's dt (default: "
+                         "the bench's phases scaled to the same physical times)")
+    ap.add_argument("--json", action="store_true", help="print the replays as one JSON document")
     args = ap.parse_args(argv)
     scale = BENCH_PARAMETERS().dt / study_parameters().dt
-    phases = tuple(int(round(p * scale)) for p in bench.REPLAY_PHASES)
+    phases = (tuple(int(x) for x in args.phases.split(",")) if args.phases
+              else tuple(int(round(p * scale)) for p in bench.REPLAY_PHASES))
     bench.bench_parameters = study_parameters      # what replay_variants builds its runs from
     variants = [("flat", float(m)) for m in args.mu_r.split(",")]
-    doc = bench.replay_variants(args.n, 1, 1000, args.rounds, variants, phases=phases)
+    doc = bench.replay_variants(args.n, 1, args.steps, args.rounds, variants, source=args.scene,
+                                phases=phases)
+    if args.json:
+        print(json.dumps(doc, indent=1))
+        return
     p = study_parameters()
     print(f"kL* = {p.kappa_loading:g}, dt = {p.dt / p.collision_time:.3g} t_c; phases {list(phases)} "
           f"steps (the bench's {list(bench.REPLAY_PHASES)} at its dt)")

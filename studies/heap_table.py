@@ -6,7 +6,7 @@ row per member to a CSV (floor, mu, mu_r, a, seed, N, flank angles left/right/me
 height in d, loose disks, arrest), prints the seed means and scatter per setting, and draws the
 mean flank angle against mu_r for both mu (one panel per aspect ratio).
 
-    python scripts/heap_table.py sweep_runs/contact_heap sweep_runs/contact_heap_glued \
+    python studies/heap_table.py sweep_runs/contact_heap sweep_runs/contact_heap_glued \
         --csv docs/contact_properties/heap.csv --png docs/contact_properties/heap.png
 """
 from __future__ import annotations

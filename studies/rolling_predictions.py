@@ -5,8 +5,8 @@ Units are granucol's: lengths in d, masses in m (a disk of diameter d), times in
 g = 1, stiffnesses in m g/d, torques and energies in m g d. A disk of diameter D has mass
 (D/d)^2 and I = m r^2/2.
 
-    python scripts/rolling_predictions.py            # all sections
-    python scripts/rolling_predictions.py --kl 6.91e5 --ratio 1
+    python studies/rolling_predictions.py            # all sections
+    python studies/rolling_predictions.py --kl 6.91e5 --ratio 1
 
 Nothing here is imported by granucol; the law itself will live in granucol/kernels/.
 """

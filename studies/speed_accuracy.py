@@ -8,7 +8,7 @@ Run the sweeps first (all resumable; about 40 min of one core in all):
     granucol sweep configs/speed_accuracy/grid_stiffness.toml # kL* = 1e5, 1e4
     granucol sweep configs/speed_accuracy/grid_euler.toml     # symplectic Euler
 then
-    python scripts/speed_accuracy.py [--out docs]
+    python studies/speed_accuracy.py [--out docs]
 
 Every member is a 2000-disk column with a ~ 3, at friction 0.3 and 0.57, that prepares and
 collapses itself with its own settings. For each it takes H_f/R0, R_f/R0 and the time of the

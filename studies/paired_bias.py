@@ -11,8 +11,8 @@ E_k(t), every 0.5 t* up to t* = 20. The bias of a setting is the mean over seeds
 paired difference setting - reference, with its standard error; pairing removes the packing
 noise, so a few seeds resolve biases well below the single-run scatter.
 
-    python scripts/paired_bias.py run  [--seeds 6] [--folder runs/paired]   # resumable
-    python scripts/paired_bias.py report [--folder runs/paired]    # docs/speed_accuracy_paired.{csv,png}
+    python studies/paired_bias.py run  [--seeds 6] [--folder runs/paired]   # resumable
+    python studies/paired_bias.py report [--folder runs/paired]    # docs/speed_accuracy_paired.{csv,png}
 
 The column: R0 = 18 d, a = 3 (N = 1924 at seed 1), the paper's material, mu = 0.57; packings
 prepared at the reference physics (kL* = 6.91e5).

@@ -1,42 +1,46 @@
 #!/usr/bin/env python3
 """Where the time goes: granucol's step against the bare Numba probe, one feature at a time.
 
-Runs variants of the probe (../shared/ceiling/probe.py, imported, its kernels driven with
-other settings) and of granucol's own step on the same scene (the shared 5000-disk LAMMPS
-column), each in its own process, alternating variants inside every round so that a busy
-machine disturbs them alike. A variant's ratio is its rate over the probe's rate of the same
-round; the table gives medians over rounds (and the median rates).
+Runs variants of the probe (--probe, a separate measuring instrument that is not part of this
+repository: imported, its kernels driven with other settings) and of granucol's own step on
+the same scene (--scene, by default benchmarks/data/lammps_column_N5000.txt, 5000 disks
+settled by LAMMPS), each in its own process, alternating variants inside every round so that
+a busy machine disturbs them alike. A variant's ratio is its rate over the probe's rate of the
+same round; the table gives medians over rounds (and the median rates).
 
-    python scripts/ablation.py --threads 1,2 --rounds 3 --steps 10000
-    python scripts/ablation.py --variants probe,granucol --threads 1 --rounds 1 --steps 2000
-    python scripts/ablation.py --list
-    python scripts/ablation.py --replay --threads 1 --rounds 15 --steps 1000
+    python benchmarks/ablation.py --threads 1,2 --rounds 3 --steps 10000
+    python benchmarks/ablation.py --variants probe,granucol --threads 1 --rounds 1 --steps 2000
+    python benchmarks/ablation.py --list
+    python benchmarks/ablation.py --replay --threads 1 --rounds 15 --steps 1000
+    python benchmarks/ablation.py --replay --probe ../shared/ceiling/probe.py --json out.json
+
+--probe PATH: the probe's file (default: $GRANUCOL_PROBE, else ../shared/ceiling/probe.py
+beside the repository). When it is not there, the probe's rows are left out with a message
+and the table has no ratios; --probe '' leaves them out on purpose.
 
 --replay runs every variant in one process instead: each runs once from rest to snapshots at
 the phases (steps after the 200-step warm-up, --phases; a snapshot is the whole state, so a
 replay is bit for bit the run and rebuilds where it did), then every round replays `--steps`
 steps from every snapshot of every variant in turn, and each variant's time at a phase is its
-least over the rounds (--settle K: more rounds until they stop falling) (the machine's slow spells only ever add time: docs/performance.md,
-session 8). Ratios are summed least times against the probe's. The same work in every
-round, so the ratios hold to a few per cent where the sequential rounds above scatter by
-10-20 %.
+least over the rounds (--settle K: more rounds until they stop falling; a shared machine's
+slow spells only ever add time). Ratios are summed least times against the probe's. The same
+work in every round, so the ratios hold to a few per cent where the sequential rounds above
+scatter by 10-20 %.
 
 Replay variants (REPLAY_VARIANTS): the probe at its skin and at granucol's; granucol as the
-bench runs it (the scene numbered in cell order), a second copy, at skin 0.1 d, without the
-stop checks, with 32-bit indices, with the scene in its file's id order (file_ids), with its
+bench runs it (the scene numbered in cell order), a second copy (the scatter between two
+copies of the same code), at skin 0.1 d, without the stop checks, with 32-bit indices (the
+kernels' build option index32), with the scene in its file's id order (file_ids), with its
 slots kept in id order at rebuilds (id_slots), with ids by rows 0.85 d high as a prepared
-column has them (rows085), and with its step kernels edited
-(scripts/kernel_edits.py: no_books, no_pair_books, one_torque, full_floor). --wall: wall time at every
-thread count, and the 1 -> 2 thread ratios.
-
-Per-kernel times: scripts/step_prototype.py, pair_variants.py and gather_parts.py (timed while
-the column evolves; this script's former --kernels timed frozen positions, which misleads).
+column has them (rows085). Every granucol variant runs the kernels as they are, with their
+build options and Simulation settings; none edits them. --wall: wall time at every thread
+count, and the 1 -> 2 thread ratios.
 
 granucol variants time `Simulation.run` in batches of 1000 steps with the stop checks of a
 collapse between batches (energies, deepest overlap), as `granucol bench` does; probe
-variants time the probe's compiled 1000-step calls (its energy diagnostics excluded, as in
-probe.py). Both start from rest on the same positions; the probe uses its own dt = t_c/50
-(t_c of two d0 disks), granucol the bench's (t_c of the smallest disk on a wall, 11 % longer).
+variants time the probe's compiled 1000-step calls (its energy diagnostics excluded). Both
+start from rest on the same positions; the probe uses its own dt = t_c/50 (t_c of two d0
+disks), granucol the bench's (t_c of the smallest disk on a wall, 11 % longer).
 """
 from __future__ import annotations
 
@@ -51,17 +55,29 @@ from pathlib import Path
 
 import numpy as np
 
-import kernel_edits
-
 ROOT = Path(__file__).resolve().parents[1]
-SHARED = Path(os.environ.get("GRANUCOL_SHARED", ROOT.parent / "shared"))   # ../shared beside the repository
-PROBE = SHARED / "ceiling" / "probe.py"
-SCENE = SHARED / "scenes" / "lammps_column_N5000.txt"
+SCENE = ROOT / "benchmarks" / "data" / "lammps_column_N5000.txt"
+# the probe is not ours: it is looked for beside the repository unless given
+PROBE_DEFAULT = os.environ.get("GRANUCOL_PROBE", str(ROOT.parent / "shared" / "ceiling" / "probe.py"))
+PROBE = Path(PROBE_DEFAULT) if PROBE_DEFAULT else None
 BATCH = 1000
+
+
+def probe_available(path=None) -> bool:
+    path = PROBE if path is None else path
+    return bool(path) and Path(path).is_file()
+
+
+def set_probe(path):
+    """Where the probe's file is (None or '': no probe)."""
+    global PROBE
+    PROBE = Path(path) if path else None
 
 
 # ---------------------------------------------------------------- probe variants
 def _probe_module():
+    if not probe_available():
+        raise FileNotFoundError(f"the probe is not at {PROBE} (give its file with --probe)")
     sys.path.insert(0, str(PROBE.parent))     # a plain import, so numba can cache its kernels
     import probe
     return probe
@@ -208,8 +224,8 @@ def run_granucol(steps, scene, skin=None, reorder=True, batch=BATCH, stop_checks
         params = dataclasses.replace(params, neighbor_skin=skin)
     pos, radius = bench.read_lammps_dump(scene)
     st = State.at_rest(pos, radius, side_walls=False)
-    if not reorder:
-        Simulation._reorder = lambda self: None
+    if not reorder:     # a subclass that keeps the slots as they are at every rebuild
+        Simulation = type("NoReorder", (Simulation,), {"_reorder": lambda self: None})
     kw = {} if options is None else {"kernel_options": options}
     sim = Simulation(st, params, **kw)
     sim.run(warm)
@@ -239,7 +255,7 @@ def _frozen(value):
         return type(value)(_frozen(v) for v in value)
     if isinstance(value, dict):
         return {k: _frozen(v) for k, v in value.items()}
-    if type(value).__name__ == "State":      # granucol's, or an edited copy's (kernel_edits)
+    if type(value).__name__ == "State":
         return value.copy()
     return value
 
@@ -257,14 +273,11 @@ class GranucolReplay:
     history, rebuild reference), so a replay continues exactly as the run did, rebuilding
     at the same steps (rebuild_count: the Simulation's rebuilds so far)."""
 
-    def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None, edit=None,
+    def __init__(self, scene, n=0, skin=None, stop_checks=True, options=None,
                  file_ids=False, id_slots=False, id_rows=None):
         import dataclasses
-        import importlib
-        pkg = "granucol" if edit is None else kernel_edits.package(edit).__name__
-        bench = importlib.import_module(f"{pkg}.checks.bench")
-        sim_module = importlib.import_module(f"{pkg}.core.simulation")
-        Simulation, State = sim_module.Simulation, sim_module.State
+        from granucol.checks import bench
+        from granucol.core.simulation import Simulation, State
         self.params = bench.bench_parameters()
         if skin is not None:
             self.params = dataclasses.replace(self.params, neighbor_skin=skin)
@@ -318,9 +331,6 @@ REPLAY_VARIANTS = {
     # ids by rows 0.85 d high: a prepared column's numbering (placement rows of 1.27 d, settled)
     "granucol_rows085": lambda sc, n, dt: GranucolReplay(sc, n, id_rows=0.85),
     "granucol_rows085_id_slots": lambda sc, n, dt: GranucolReplay(sc, n, id_rows=0.85, id_slots=True),
-    # granucol with its step kernels edited (scripts/kernel_edits.py)
-    **{f"granucol_{e}": (lambda e: lambda sc, n, dt: GranucolReplay(sc, n, edit=e))(e)
-       for e in kernel_edits.EDITS},
 }
 REPLAY_PHASES = (0, 5000, 15000)
 
@@ -427,7 +437,8 @@ def _child(name, steps, scene):
 
 def _spawn(name, threads, steps, scene):
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
-    cmd = [sys.executable, __file__, "--child", name, "--steps", str(steps), "--scene", str(scene)]
+    cmd = [sys.executable, __file__, "--child", name, "--steps", str(steps), "--scene", str(scene),
+           "--probe", str(PROBE or "")]
     res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=1800)
     if res.returncode != 0:
         raise RuntimeError(f"{name}: {res.stderr[-2000:]}")
@@ -440,7 +451,12 @@ def main(argv=None):
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--steps", type=int, default=10000)
-    ap.add_argument("--scene", default=str(SCENE))
+    ap.add_argument("--scene", default=str(SCENE),
+                    help="LAMMPS text dump of a settled column (id radius mass x y, SI); "
+                         "default: benchmarks/data/lammps_column_N5000.txt")
+    ap.add_argument("--probe", default=PROBE_DEFAULT, metavar="PATH",
+                    help="the probe's probe.py (default: $GRANUCOL_PROBE or "
+                         "../shared/ceiling/probe.py beside the repository); '': no probe rows")
     ap.add_argument("--json", metavar="FILE", help="also write every run as JSON")
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--replay", action="store_true",
@@ -457,6 +473,7 @@ def main(argv=None):
                     help="--replay: the scene tiled side by side to about this many disks (below its size: granucol's own settled column of that many)")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    set_probe(args.probe)
     if args.list:
         for k, (doc, _) in VARIANTS.items():
             print(f"{k:24s} {doc}")
@@ -471,8 +488,7 @@ def main(argv=None):
         if unknown:
             raise SystemExit(f"--replay: no variant {', '.join(unknown)}; these replay: "
                              f"{', '.join(REPLAY_VARIANTS)}")
-        if "probe" not in names:
-            names.insert(0, "probe")
+        names = _with_probe(names)
         phases = [int(x) for x in args.phases.split(",")]
         clock = time.perf_counter if args.wall else None
         out = {t: replay(names, t, args.steps, args.rounds, phases, args.scene, args.n,
@@ -483,8 +499,8 @@ def main(argv=None):
                                            f"{'rebuilds':>8s}" for t in threads))
         for name in names:
             print(f"{name:20s} " + " ".join(
-                f"{out[t][name]['rate']:11.3g} {out[t][name]['ratio']:7.3f} "
-                f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']):>20s} "
+                f"{out[t][name]['rate']:11.3g} {_num(out[t][name]['ratio'], 7)} "
+                f"{' '.join(f'{x:.3f}' for x in out[t][name]['per_phase']) if out[t][name]['per_phase'] else '-':>20s} "
                 f"{out[t][name]['rebuilds_per_1000_steps']:8.2f}" for t in threads))
         print(f"phases (steps after the warm-up): {phases}; {args.steps} steps replayed from each, "
               f"{args.rounds}+ rounds; least times ({'wall' if args.wall else 'CPU' if threads == [1] else 'CPU at 1 thread, wall otherwise'})")
@@ -493,9 +509,7 @@ def main(argv=None):
                 f"{name} " + "/".join(f"{out[t][name]['rate'] / out[threads[0]][name]['rate']:.2f}"
                                       for t in threads[1:]) for name in names))
         return
-    names = [v for v in args.variants.split(",") if v]
-    if "probe" not in names:
-        names.insert(0, "probe")
+    names = _with_probe([v for v in args.variants.split(",") if v])
     runs = []
     for rnd in range(args.rounds):
         for t in threads:
@@ -511,6 +525,25 @@ def main(argv=None):
     print(table(runs, names, threads))
 
 
+def _with_probe(names: list) -> list:
+    """The variants to run: the probe first when its file is there; without it, the probe's
+    variants left out, with a message."""
+    if probe_available():
+        return names if "probe" in names else ["probe"] + names
+    dropped = [v for v in names if v.startswith("probe")]
+    print(f"[ablation] no probe at {PROBE or '(none given)'}: its rows"
+          f"{' (' + ', '.join(dropped) + ')' if dropped else ''} are left out and the table has "
+          f"no ratios; give its file with --probe", file=sys.stderr, flush=True)
+    names = [v for v in names if not v.startswith("probe")]
+    if not names:
+        raise SystemExit("ablation: nothing to run without the probe")
+    return names
+
+
+def _num(x, width) -> str:
+    return f"{x:{width}.3f}" if x is not None else f"{'-':>{width}s}"
+
+
 def table(runs, names, threads) -> str:
     """Median rates and median ratios to the probe of the same round (wall time; and CPU
     time, which a busy machine disturbs less, meaningful as a speed at 1 thread)."""
@@ -524,11 +557,13 @@ def table(runs, names, threads) -> str:
             ratios, cratios = [], []
             for r in mine:
                 ref = [q for q in runs if q["variant"] == "probe" and q["threads"] == t
-                       and q["round"] == r["round"]][0]
-                ratios.append(r["rate"] / ref["rate"])
-                cratios.append(r["cpu_rate"] / ref["cpu_rate"])
-            cells.append(f"{np.median([r['rate'] for r in mine]):11.3g} {np.median(ratios):7.3f} "
-                         f"{np.median(cratios):9.3f}")
+                       and q["round"] == r["round"]]
+                if ref:
+                    ratios.append(r["rate"] / ref[0]["rate"])
+                    cratios.append(r["cpu_rate"] / ref[0]["cpu_rate"])
+            med = (lambda v: float(np.median(v)) if v else None)
+            cells.append(f"{np.median([r['rate'] for r in mine]):11.3g} {_num(med(ratios), 7)} "
+                         f"{_num(med(cratios), 9)}")
         lines.append(f"{name:24s} " + " ".join(cells))
     return "\n".join(lines)
 

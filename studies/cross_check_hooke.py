@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""granucol's hooke law against LAMMPS gran/hooke/history, law for law, on the shared scene.
+"""granucol's hooke law against LAMMPS gran/hooke/history, law for law, on one settled scene.
 
-Both codes start the collapse of the very same settled column (../shared/scenes, 5000 disks,
-positions and radii, at rest, no side walls) with the same numbers: kn = 7e5, kt = 2/7 kn,
+Both codes start the collapse of the very same settled column (--scene, by default
+benchmarks/data/lammps_column_N5000.txt: 5000 disks settled by LAMMPS, positions and radii,
+at rest, no side walls) with the same numbers: kn = 7e5, kt = 2/7 kn,
 gamma_n from eps = 0.75 for two disks of diameter d (m* = 1/2), gamma_t = gamma_n/2, mu = 0.57
 for pairs and the floor, gravity 1, dt = granucol bench's (t_c/50 of its Walton-Braun column),
 in LAMMPS's lj units with d = m = g = 1 (granucol's internal units); the disks' masses are
@@ -12,8 +13,8 @@ t* = 2 both report the translational kinetic energy, the top (highest y + r) and
 front (largest x + r); the script prints them side by side and the largest relative
 differences.
 
-    python scripts/cross_check_hooke.py --lmp /path/to/lmp [--scene DUMP] [--time 2]
-    python scripts/cross_check_hooke.py --lmp /path/to/lmp --final runs/cross   # to arrest
+    python studies/cross_check_hooke.py --lmp /path/to/lmp [--scene DUMP] [--time 2]
+    python studies/cross_check_hooke.py --lmp /path/to/lmp --final runs/cross   # to arrest
 
 LAMMPS with its GRANULAR package: `pip install lammps mpich` in a venv of its own.
 """
@@ -35,7 +36,7 @@ from granucol.core.simulation import Simulation, State
 from granucol.kernels import hooke
 
 ROOT = Path(__file__).resolve().parent.parent
-SCENE = ROOT.parent / "shared" / "scenes" / "lammps_column_N5000.txt"
+SCENE = ROOT / "benchmarks" / "data" / "lammps_column_N5000.txt"
 EPS, MU = 0.75, 0.57
 
 
@@ -66,7 +67,7 @@ def granucol_run(pos, radius, p: ModelParameters, every: int, frames: int) -> np
 def lammps_run(lmp: str, pos, radius, p: ModelParameters, every: int, frames: int,
                final_dump: Path = None) -> np.ndarray:
     from importlib import util
-    spec = util.spec_from_file_location("bvl", ROOT / "scripts" / "bench_vs_lammps.py")
+    spec = util.spec_from_file_location("bvl", ROOT / "benchmarks" / "bench_vs_lammps.py")
     bvl = util.module_from_spec(spec)
     spec.loader.exec_module(bvl)
     kn, kt, gn, gt = p.kappa_loading, p.kappa_tangential, p.damping_normal, p.damping_tangential

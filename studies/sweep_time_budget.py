@@ -8,7 +8,7 @@ of the collapse and the rate they ran at, and what the collapse would have cost 
 rate `granucol bench` measures (``--rate``, particle-steps/s on one thread); then the wall
 time of the sweep on ``--cores`` cores if members packed perfectly.
 
-    python scripts/sweep_time_budget.py docs/reproduction/fast/results.csv --rate 2.5e7
+    python studies/sweep_time_budget.py docs/reproduction/fast/results.csv --rate 2.5e7
 """
 from __future__ import annotations
 
