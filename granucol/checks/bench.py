@@ -110,7 +110,7 @@ def in_cell_order(pos, radius) -> tuple[np.ndarray, np.ndarray]:
     placement numbers a column, and as the probe sorts its scene once). A pair belongs to its
     disk of smaller id and every disk sums its partners in id order, so ids that follow space
     keep the step's reads local; a LAMMPS dump's ids, random across the column, cost 1.02-1.06x
-    at N = 5000 and 1.10-1.26x at 1e6 (docs/performance.md, session 10)."""
+    at N = 5000 and 1.10-1.26x at 1e6 (docs/performance.md, "What each option costs")."""
     order = spatial_order(pos, radius, bench_parameters().neighbor_skin)
     return pos[order].copy(), radius[order].copy()
 

@@ -8,7 +8,7 @@ Both scenes run through Simulation, so they test the kernels the runs use:
   of the stages every 0.1 t*, as a real collapse is. Past the limit the contacts blow up
   within a few steps.
 The measured limits are model.STABLE_OMEGA_DT, which the config checks enforce
-(scripts/stability_limits.py measures them; tests/test_stability.py checks both sides).
+(studies/stability_limits.py measures them; tests/test_stability.py checks both sides).
 """
 from __future__ import annotations
 

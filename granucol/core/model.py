@@ -67,7 +67,7 @@ def collision_time(m_eff: float, kappa_loading: float, kappa_unloading: float) -
     return 0.5 * math.pi * (math.sqrt(m_eff / kappa_loading) + math.sqrt(m_eff / kappa_unloading))
 
 
-# Measured stability limits (scripts/stability_limits.py, docs/speed_accuracy.md) as the
+# Measured stability limits (studies/stability_limits.py, docs/speed_accuracy.md) as the
 # largest stable dt * omega_fast, omega_fast = sqrt(max(kU, 3 kT) / m) the fastest contact
 # vibration of a disk of mass m on a wall (3 kT/m: a tangential spring acts on translation
 # and rotation, 1/m + r^2/I = 3/m). The same for both integrators (they share one map).

@@ -161,7 +161,7 @@ def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, 
 def signed_entries(nbr_start, nbr_split, nbr_pair):
     """The full list's pair indices with the owner in the sign: entry k of disk i holds p when
     i owns pair p (k >= nbr_split[i]) and -p - 1 when its partner does. The gather tests the
-    sign instead of comparing k with nbr_split[i] (7 % of it, scripts/gather_parts.py)."""
+    sign instead of comparing k with nbr_split[i] (7 % of it as measured)."""
     out = np.empty_like(nbr_pair)
     for i in prange(nbr_split.size):
         for k in range(nbr_start[i], nbr_start[i + 1]):

@@ -30,8 +30,9 @@ LOSS = "friction"
 # BRANCH_FREE: the kernel forms of the laws (this one, walton_braun's and rolling_spring's)
 # take their caps and loading tests as selects (min, copysign, x if c else y on values computed
 # before), which LLVM compiles without a branch; an `if` around the capped case compiled to a
-# branch that the flows of a collapse mispredict (docs/performance.md, session 14). The same
-# bits as the `if` forms: tests/test_laws.py compares them on random and edge-case inputs.
+# branch that the flows of a collapse mispredict (docs/performance.md, "Where the time goes").
+# The same bits as the `if` forms: tests/test_laws.py compares them on random and edge-case
+# inputs.
 
 
 def parameters(p) -> tuple:

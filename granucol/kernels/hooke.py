@@ -12,7 +12,7 @@ that separates fast is briefly attractive, and it ends when the overlap does. Th
 constant follows from the restitution eps of a reference pair, two disks of diameter d
 (m_eff = 1/2 in internal units), by the relation LAMMPS's ``damping coeff_restitution`` uses:
     gamma_n = 2 omega_0 |ln eps| / sqrt(pi^2 + ln^2 eps),  omega_0 = sqrt(kn / m_eff)
-(gran/hooke/history itself takes gamma_n as a number; scripts/bench_vs_lammps.py derives the
+(gran/hooke/history itself takes gamma_n as a number; benchmarks/bench_vs_lammps.py derives the
 same). For effective mass m the impact of the damped oscillator delta'' + gamma_n delta' +
 (kn/m) delta = 0 lasts t_c = pi / sqrt(kn/m - gamma_n^2/4) and rebounds at
 eps(m) = exp(-gamma_n t_c / 2): eps for the reference pair, less for heavier pairs (a disk on

@@ -2,7 +2,7 @@
 
 Owns nothing: no parameters, no history, no loss. The step kernels are built without any
 rolling code at all for this law (step.py tests ``ACTIVE`` when it builds them), so the paper's
-model runs exactly the arithmetic it ran before rolling resistance existed.
+model runs the two laws' arithmetic alone and pays nothing for the rolling law.
 """
 from numba import njit
 

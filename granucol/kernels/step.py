@@ -25,9 +25,10 @@ Arrays (slot order, C-contiguous, all 1-D; N the number of slots: the mobile dis
 glued floor, its disks within reach, core/simulation.py):
     pos_x, pos_y, vel_x, vel_y [N] (d, sqrt(g d)); force_x, force_y [N] (m g); ref_x, ref_y [N]
         (positions at the last rebuild): each vector as two separate arrays, x and y, not one
-        [N, 2] block (0.90x the two kernels' time, the same bits: scripts/step_prototype.py,
-        soa). The Simulation holds each x, y couple as the two rows of one C-contiguous
-        [2, N] array (slots["pos"][0] is pos_x, ref_pos[1] is ref_y), the State as [N, 2];
+        [N, 2] block (0.90x the two kernels' time on an Intel Xeon, the same bits;
+        CHANGELOG.md). The Simulation holds each x, y couple as the two rows of one
+        C-contiguous [2, N] array (slots["pos"][0] is pos_x, ref_pos[1] is ref_y), the State
+        as [N, 2];
     omega, torque [N]; radius, mass, inv_mass, inv_inertia [N] (inv_mass and inv_inertia 0
         for a glued disk: the kicks move it by exactly nothing);
     nbr_start [N+1], nbr_split [N], nbr_entry [M]: the full neighbour list (cells.py), entry
@@ -46,14 +47,14 @@ glued floor, its disks within reach, core/simulation.py):
         values of pair p at rec[RECORD p + c], c = REC_FX, REC_FY (force on the owner), REC_TI,
         REC_TJ (torques on owner and partner): one flat array with a compile-time stride,
         not a 2-D [P, 4] block (numba's pair loop ran 1.7x slower writing a [P, 6] block and
-        1.8x with a tuple of arrays: scripts/loop_layout.py) nor four arrays (one pointer
-        for the four: with four, and the rolling history, LLVM compiled the rolling kernel's
-        pair loop with a pointer increment per array and per pair, 1.27x the two-law loop's
-        time on open pairs alone; docs/performance.md, session 13);
+        1.8x with a tuple of arrays) nor four arrays (one pointer for the four: with four,
+        and the rolling history, LLVM compiles the rolling kernel's pair loop with a pointer
+        increment per array and per pair, which made it markedly slower than the two-law
+        loop on open pairs alone; CHANGELOG.md);
     own [L N]: this step's losses of the pairs disk i owns, at own[L i + c] for c = 0 (the
         normal law's), 1 (the tangential law's) and, with a rolling law (L = 3), 2 (the rolling
-        law's), summed by pair_forces in pair order (the order the gather summed per-pair
-        loss records in before session 12: the same bits) and read by the gather;
+        law's), summed by pair_forces in pair order (the order in which per-pair loss records
+        would be summed: the same bits as summing them in the gather) and read by the gather;
     diss_n, diss_t, diss_r [N]: cumulative normal-, tangential- and rolling-law losses per
         disk (m g d), each pair's loss booked to the disk that owns it (smaller id), each wall
         contact's to its disk: only the sums mean anything; elastic [N]: stored spring energy
@@ -79,7 +80,7 @@ FLOOR, LEFT, RIGHT = 0, 1, 2
 FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what the gather does after the forces
 # The hot loops index with unsigned integers (U): numba indexes a signed one through Python's
 # wrap-around test for a negative index, whose per-array shape operands crowd the registers
-# (the pair loop spilled them to the stack); the same bits (docs/performance.md, session 12)
+# (the pair loop spilled them to the stack); the same bits
 U = np.uint64
 KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in units of dt
 RECORD = 4          # values per pair in the record: fx, fy, torque i, torque j
@@ -254,7 +255,7 @@ def _build(model: ContactModel):
 
     def make_gather(HOT):
         """The gather; HOT: its specialisation for the steps of a collapse (no side walls, mode
-        KICK_DRIFT, both compile-time constants: 6 % of the kernel, scripts/gather_parts.py)."""
+        KICK_DRIFT, both compile-time constants: 6 % of the kernel as measured)."""
         def gather(pos_x, pos_y, vel_x, vel_y, omega, radius, mass, inv_mass, inv_inertia,
                    nbr_start, nbr_split, nbr_entry, rec, own, w_n, w_t, w_r, side_walls,
                    half_width, floor_reach, prm, dt_slip, force_x, force_y, torque, diss_n,

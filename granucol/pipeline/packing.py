@@ -13,7 +13,7 @@ its width and H0 its height (analysis.column_height); its contacts start with no
 Its disks are numbered in cell order (row by row of linked cells from the floor, as a
 prepared column's placement numbers its disks): a pair belongs to its disk of smaller id, so
 ids that follow space keep the step's reads local, where a dump's own ids (random across a
-LAMMPS column) cost up to 1.26x at 1e6 disks (docs/performance.md, session 10). The dump's
+LAMMPS column) cost up to 1.26x at 1e6 disks (docs/performance.md, "What each option costs"). The dump's
 ids are kept: Packing.source_ids, the run file's particles/all/source_id, and the disks'
 names in the messages below.
 
