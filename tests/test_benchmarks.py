@@ -42,6 +42,8 @@ def test_ablation_replay_without_the_probe(tmp_path):
     assert set(doc) == {"granucol", "granucol_nochecks"}
     assert all(v["rate"] > 0 and v["ratio"] is None for v in doc.values())
     assert "granucol_nochecks" in text
+    table = run(ROOT / "benchmarks" / "tables.py", "ablation", out)
+    assert table.count("| granucol") == 2
 
 
 def test_ablation_in_processes_without_the_probe(tmp_path):
@@ -56,12 +58,18 @@ def test_ablation_lists_its_variants():
     assert "granucol_index32" in run(ROOT / "benchmarks" / "ablation.py", "--list")
 
 
-def test_bench_vs_lammps_granucol_alone():
-    doc = json.loads(run(ROOT / "benchmarks" / "bench_vs_lammps.py", "--n", "5000", "--procs", "1",
-                         "--steps", "200", "--repeats", "1", "--styles", "", "--no-probe", "--json"))
+def test_bench_vs_lammps_granucol_alone(tmp_path):
+    text = run(ROOT / "benchmarks" / "bench_vs_lammps.py", "--n", "5000", "--procs", "1",
+               "--steps", "200", "--repeats", "1", "--styles", "gran/hooke/history",
+               "--lmp", tmp_path / "no-lmp", "--no-probe", "--json")
+    doc = json.loads(text)
     row, = doc["rows"]
+    assert list(row["rate"]) == ["granucol"]             # LAMMPS left out: no executable
     assert row["n_particles"] == 5000 and row["rate"]["granucol"] > 0
     assert row["bytes_per_particle"] < 1024
+    (tmp_path / "side.json").write_text(text)
+    assert "| 5 000 | 1 |" in run(ROOT / "benchmarks" / "tables.py", "side-by-side",
+                                  tmp_path / "side.json")
 
 
 def test_rebuild_share():
@@ -71,12 +79,16 @@ def test_rebuild_share():
     assert r["n"] == 5000 and 0 < r["share_kernels_and_rest"] <= 1
 
 
-def test_rolling_cost_settings():
-    doc = json.loads(run(ROOT / "benchmarks" / "rolling_cost_settings.py", "--scene", SCENE,
-                         "--n", "5000", "--mu-r", "0,0.1", "--rounds", "1", "--steps", "50",
-                         "--phases", "0,50", "--json"))
+def test_rolling_cost_settings(tmp_path):
+    text = run(ROOT / "benchmarks" / "rolling_cost_settings.py", "--scene", SCENE,
+               "--n", "5000", "--mu-r", "0,0.1", "--rounds", "1", "--steps", "50",
+               "--phases", "0,50", "--json")
+    doc = json.loads(text)
     assert [v["rolling_friction"] for v in doc["variants"]] == [0.0, 0.1]
     assert doc["variants"][0]["relative_to_first"] == 1.0
+    (tmp_path / "options.json").write_text(text)
+    table = run(ROOT / "benchmarks" / "tables.py", "options", tmp_path / "options.json")
+    assert "| flat, 0.1 |" in table
 
 
 def test_studies_on_the_committed_tables():
