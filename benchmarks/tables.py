@@ -26,6 +26,13 @@ def _rate(x: float) -> str:
     return f"{mant}e{int(exp)}" if int(exp) else mant
 
 
+def _markdown(head: list, rows: list, note: str) -> str:
+    """A Markdown table of rows (lists of cells) under head, then the note."""
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(cells) + " |" for cells in rows]
+    return "\n".join(lines + ["", note])
+
+
 def _machine(doc: dict) -> str:
     m = doc.get("machine") or {}
     if not m:
@@ -42,7 +49,7 @@ def side_by_side(docs: list) -> str:
         codes += [c for c in r["rate"] if c not in codes]
     others = [c for c in codes if c != "granucol"]
     head = ["N", "workers"] + codes + [f"granucol / {c}" for c in others]
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    table = []
     for r in sorted(rows, key=lambda r: (r["workers"], r["n_particles"])):
         cells = [f"{r['n_particles']:,}".replace(",", " "), str(r["workers"])]
         cells += [_rate(r["rate"][c]) if c in r["rate"] else "—" for c in codes]
@@ -53,12 +60,10 @@ def side_by_side(docs: list) -> str:
             per = [q["granucol"] / q[c] for q in r["rounds"]]
             rng = f" ({min(per):.2f}–{max(per):.2f})" if len(per) > 1 else ""
             cells.append(f"{r['granucol_over'][c]:.2f}{rng}")
-        out.append("| " + " | ".join(cells) + " |")
+        table.append(cells)
     clock = docs[0].get("clock", "wall")
-    out.append("")
-    out.append(f"particle-steps/s, medians of the rounds ({clock} time); ratios: medians of the "
-               f"per-round ratios (their range). {_machine(docs[0])}")
-    return "\n".join(out)
+    return _markdown(head, table, f"particle-steps/s, medians of the rounds ({clock} time); ratios: "
+                                  f"medians of the per-round ratios (their range). {_machine(docs[0])}")
 
 
 def ablation(docs: list) -> str:
@@ -72,7 +77,7 @@ def ablation(docs: list) -> str:
     for t in threads:
         names += [v for v in merged[t] if v not in names]
     head = ["variant"] + [x for t in threads for x in (f"{t} thread(s)", "/ probe")]
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    table = []
     for name in names:
         cells = [name]
         for t in threads:
@@ -81,36 +86,29 @@ def ablation(docs: list) -> str:
                 cells += ["—", "—"]
                 continue
             cells += [_rate(v["rate"]), "—" if v["ratio"] is None else f"{v['ratio']:.3f}"]
-        out.append("| " + " | ".join(cells) + " |")
-    out.append("")
-    out.append("particle-steps/s from the least times over the rounds; / probe: the probe's summed "
-               "least time over the variant's.")
-    return "\n".join(out)
+        table.append(cells)
+    return _markdown(head, table, "particle-steps/s from the least times over the rounds; / probe: "
+                                  "the probe's summed least time over the variant's.")
 
 
 def options(docs: list) -> str:
     """granucol bench --rolling-friction ... [--replay] --json documents: one row per option,
     one column per (N, threads), the values of every document side by side."""
-    cols, table = [], {}
+    cols, found = [], {}
     for d in docs:
         for v in d["variants"]:
             col = (v["n_particles"], v["threads"])
             if col not in cols:
                 cols.append(col)
             key = (v["floor"], v["rolling_friction"])
-            table.setdefault(key, {}).setdefault(col, []).append(v["relative_to_first"])
+            found.setdefault(key, {}).setdefault(col, []).append(v["relative_to_first"])
     cols.sort()
     head = ["floor, μr"] + [f"N = {n}, {t} thread(s)" for n, t in cols]
-    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for (floor, mu_r), vals in table.items():
-        cells = [f"{floor}, {mu_r:g}"]
-        cells += [", ".join(f"{x:.3f}" for x in vals.get(c, [])) or "—" for c in cols]
-        out.append("| " + " | ".join(cells) + " |")
-    method = docs[0].get("method", "rounds")
-    out.append("")
-    out.append(f"rate relative to the first variant ({'replayed: least times' if method == 'replay' else 'medians over rounds'}). "
-               f"{_machine(docs[0])}")
-    return "\n".join(out)
+    table = [[f"{floor}, {mu_r:g}"] + [", ".join(f"{x:.3f}" for x in vals.get(c, [])) or "—"
+                                       for c in cols]
+             for (floor, mu_r), vals in found.items()]
+    how = "replayed: least times" if docs[0].get("method") == "replay" else "medians over rounds"
+    return _markdown(head, table, f"rate relative to the first variant ({how}). {_machine(docs[0])}")
 
 
 KINDS = {"side-by-side": side_by_side, "ablation": ablation, "options": options}
