@@ -8,7 +8,7 @@ g = 1, stiffnesses in m g/d, torques and energies in m g d. A disk of diameter D
     python studies/rolling_predictions.py            # all sections
     python studies/rolling_predictions.py --kl 6.91e5 --ratio 1
 
-Nothing here is imported by granucol; the law itself will live in granucol/kernels/.
+Nothing here is imported by granucol; the law itself is granucol/kernels/rolling_spring.py.
 """
 from __future__ import annotations
 
