@@ -2,7 +2,7 @@
 
 Modules (each opens with what it owns, its inputs and outputs):
     model           ContactModel: which normal and tangential law, the packed parameter array
-                    with named indices, the history block [P, H] and its map onto a State
+                    with named indices, the history block [H, P] and its map onto a State
     walton_braun    normal law: hysteretic linear spring (the default)
     hooke           normal law: linear spring-dashpot, as LAMMPS gran/hooke/history
     cundall_strack  tangential law: linear spring and Coulomb slider (the default)

@@ -20,7 +20,8 @@ history block of a pair list is hist[H, P] (float64; row 0 the normal law's colu
 tangential law's, zeros for a law without history; with a rolling law, H = 3 and row 2 its
 column; without one, contact.rolling_friction = 0, H = 2 and the kernels hold no rolling code),
 and the kernels receive its rows as 1-D arrays
-(numba ran the pair loop 1.7x slower on a 2-D block, 1.8x on a tuple of arrays; CHANGELOG.md). The same model, with the same functions, evaluates disk-disk pairs and
+(numba ran the pair loop 1.8x slower on a 2-D block, 1.7x on a tuple of arrays; CHANGELOG.md).
+The same model, with the same functions, evaluates disk-disk pairs and
 disk-wall contacts (the floor and the two side walls; their history is whist[H, 3 N], column
 w N + i for disk i and wall w = FLOOR, LEFT, RIGHT).
 

@@ -46,8 +46,8 @@ glued floor, its disks within reach, core/simulation.py):
     rec [RECORD P]: the per-pair record written by pair_forces and read by the gather, the
         values of pair p at rec[RECORD p + c], c = REC_FX, REC_FY (force on the owner), REC_TI,
         REC_TJ (torques on owner and partner): one flat array with a compile-time stride,
-        not a 2-D [P, 4] block (numba's pair loop ran 1.7x slower writing a [P, 6] block and
-        1.8x with a tuple of arrays) nor four arrays (one pointer for the four: with four,
+        not a 2-D [P, 4] block (numba's pair loop ran 1.8x slower writing a [P, 6] block and
+        1.7x with a tuple of arrays) nor four arrays (one pointer for the four: with four,
         and the rolling history, LLVM compiles the rolling kernel's pair loop with a pointer
         increment per array and per pair, which made it markedly slower than the two-law
         loop on open pairs alone; CHANGELOG.md);
