@@ -35,8 +35,7 @@ WALL_CLOCK_DATASETS = ("granucol/log",)   # time-stamped messages and progress l
 
 def contents(path) -> dict:
     """Every dataset of an HDF5 file but the log, and the granucol/ attributes that do not
-    depend on the wall clock (the log and its checksum included) or on when the neighbour
-    lists were rebuilt."""
+    depend on the wall clock (the log and its checksum, wall times, the time breakdown)."""
     data = {}
     with h5py.File(path, "r") as f:
         def visit(name, obj):
@@ -44,10 +43,10 @@ def contents(path) -> dict:
                 data[name] = obj[()]
         f.visititems(visit)
         for k, v in f["granucol"].attrs.items():
-            if k not in ("wall_seconds", "rebuilds", "log_sha256"):
+            if k not in ("wall_seconds", "timing", "log_sha256"):
                 data["@" + k] = v
         for k, v in f["parameters"].attrs.items():
-            if k != "wall_seconds":
+            if k not in ("wall_seconds", "timing"):
                 data["@parameters/" + k] = v
     return data
 

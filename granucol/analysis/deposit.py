@@ -380,6 +380,7 @@ def report(run) -> dict:
         "max_overlap_radius": None if run_peak is None else float(attrs["max_overlap_radius"]),
         "max_overlap_final": final_overlap(state),
         "overlaps_in": "d (max_overlap_radius: of the smaller radius, the measure a run stops at 0.2)",
+        "timing": run.timing(),
         "packing": prm.get("packing", "random"),
         "packing_file": prm.get("packing_file"),
         "floor": prm.get("floor_kind", "flat"),
@@ -414,6 +415,9 @@ def format_report(rep: dict) -> str:
         ("peak E_k* at t*", f"{e['kinetic_peak']:.4f} at {e['kinetic_peak_time']:.1f}"),
         ("largest overlap, run / final (d)", _overlaps(rep)),
     ]
+    if rep.get("timing"):
+        from granucol.core.timing import summary_line
+        rows.append(("wall time (granucol info: all of it)", summary_line(rep["timing"])))
     if rep.get("packing_file"):
         rows.insert(1, ("packing", rep["packing_file"]))
     if rep.get("floor", "flat") != "flat":
@@ -471,6 +475,11 @@ def run_summary(run) -> str:
                     f"kU* = {prm['kappa_unloading']:.3g}, seed {prm['seed']}"),
         ("log", f"{len(run.log())} lines (granucol info --log)"),
     ]
+    timing = run.timing()
+    if timing:
+        from granucol.core.timing import format_breakdown
+        lines = format_breakdown(timing)
+        rows.append(("time", lines[0][len("time: "):] + "\n" + "\n".join(lines[1:])))
     if prm.get("floor_kind", "flat") != "flat":
         rows.insert(3, ("floor", f"glued: {prm.get('n_glued')} fixed disks, d_g = {prm.get('glued_diameter'):g} d, "
                                  f"pitch {prm.get('glued_spacing'):g} d; heights from its top y = {floor_top(prm):g} d"))

@@ -16,6 +16,7 @@ from granucol.kernels import history
 from granucol.kernels.model import model_of
 from granucol.kernels.step import FORCES_ONLY, KICK, KICKS, REC_FX, REC_FY, kernels
 from granucol.core.model import ModelParameters
+from granucol.core.timing import Timer
 
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
 # Memory of a run, for the estimate made before it allocates (estimated_bytes): granucol bench
@@ -230,6 +231,8 @@ class Simulation:
             self.ids = np.concatenate([self.ids, state.n + self.active])
         self.disp2 = np.zeros(self.ids.size)
         self.rebuilds = 0
+        self.timer = Timer()          # wall seconds per part of the work (core/timing.py)
+        self._history_seconds = 0.0   # the history's share of the rebuild under way
         h_open, h_close = KICKS[params.integrator]
         self.prm = self.model.pack(params, h_open, h_close)
         self._lists = None
@@ -419,10 +422,12 @@ class Simulation:
         nbr_start, _, nbr_pair, nbr_split, pair_i, pair_j = neighbors.neighbor_lists(
             np.ascontiguousarray(at.T), d["radius"], self.params.neighbor_skin, self.ids,
             self.fixed_from)
+        t0 = self.timer.clock()
         tk, tr, shift = history.build_table(keys, rows)
         n_pairs = pair_i.size
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
         history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
+        self._history_seconds += self.timer.clock() - t0
         # the pair record [P, RECORD] and the per-owner losses [N, L], which kernels.step
         # takes flat (rec[RECORD p + c], own[L i + c])
         self._rec = np.zeros((n_pairs, self.kernels.record))
@@ -437,13 +442,22 @@ class Simulation:
         self.rebuilds += 1
 
     def _rebuild_now(self):
+        t0 = self.timer.clock()
+        self._history_seconds = 0.0
+        self._rebuild_checked()
+        self.timer.add("history", self._history_seconds)
+        self.timer.add("rebuild", self.timer.clock() - t0 - self._history_seconds)
+
+    def _rebuild_checked(self):
         pos = self.slots["pos"]
         if not np.isfinite(pos).all():
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (non-finite positions)")
         if np.abs(pos).max() > MAX_DISTANCE:
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (disks flew beyond "
                          f"{MAX_DISTANCE:g} d)")
+        t0 = self.timer.clock()
         keys, rows = self._live_rows()       # by persistent ids, before the slots change
+        self._history_seconds += self.timer.clock() - t0
         if self.n_glued:
             self._refresh_glued()
         self._rebuild(keys, rows)
@@ -542,20 +556,27 @@ class Simulation:
         self.kernels.compute_forces(*self._tuples(), self.prm, dt_slip, mode)
 
     def run(self, n_steps: int):
-        """Advance n_steps steps."""
-        s = self.state
-        self._pull()
+        """Advance n_steps steps (the wall time of each part added to self.timer)."""
+        s, timer, clock = self.state, self.timer, self.timer.clock
+        with timer.section("slots"):
+            self._pull()
         done = 0
         while done < n_steps:
+            t0 = clock()
             k, needs_rebuild = self.kernels.advance(n_steps - done, *self._tuples(), self.prm)
             done += k
+            timer.add("steps", clock() - t0)
             if needs_rebuild:
-                self._rebuild_now()
+                self._rebuild_now()                     # times itself: rebuild, history
+                t0 = clock()
                 self._forces(self.params.dt, KICK)      # completes the drifted step
+                timer.add("steps", clock() - t0)
                 done += 1
         if n_steps:
-            self._elastic()
-        self._push()
+            with timer.section("energy"):
+                self._elastic()
+        with timer.section("slots"):
+            self._push()
         s.step += n_steps
         s.time = s.step * self.params.dt
 

@@ -131,6 +131,7 @@ class ResumeState:
     time: float = 0.0                  # collapse: t* of that check
     arrest_time: float = math.nan      # collapse: t* of arrest (nan until arrested)
     e_start_potential: float = math.nan   # collapse: potential energy at t* = 0 (m g d)
+    timing: dict = None                # wall seconds per section so far (core/timing.Timer.as_record)
 
     def to_json(self) -> str:
         return json.dumps(dataclasses.asdict(self))

@@ -3,7 +3,7 @@
 Every dataset is compared byte for byte and every attribute by value, in both directions
 (what one file has and the other lacks is a difference too). Left out by default, since
 they differ between two runs of the same config whatever the physics: the stored log (and
-its checksum) and the wall-clock times (``IGNORED``). A difference in a dataset names the
+its checksum), the wall-clock times and the time breakdown (``IGNORED``). A difference in a dataset names the
 first index along its first axis that differs (the frame, for a time series) and the
 largest absolute difference of a numeric dataset.
 """
@@ -16,7 +16,7 @@ import numpy as np
 
 # "path" for a dataset, "path@attribute" for an attribute ("@name": of the root group)
 IGNORED = ("granucol/log", "granucol@log_sha256", "granucol@wall_seconds",
-           "parameters@wall_seconds")
+           "parameters@wall_seconds", "granucol@timing", "parameters@timing")
 
 
 @dataclass

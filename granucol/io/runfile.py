@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import getpass
 import hashlib
+import json
 import os
 import shutil
 from pathlib import Path
@@ -83,13 +84,22 @@ def _series(group, name, shape, dtype=float, unit=None):
     return g
 
 
-def _append(group, step, time, value):
-    n = group["step"].shape[0]
-    for key in ("step", "time", "value"):
-        group[key].resize(n + 1, axis=0)
-    group["step"][n] = step
-    group["time"][n] = time
-    group["value"][n] = value
+FRAME_BLOCK = 64   # frames the series grow by at once (trimmed to the frames written on close)
+
+
+def _append(datasets, n, step, time, value):
+    """Frame n of a series: its (step, time, value) datasets, opened once (RunWriter._bind:
+    a lookup by name costs more than the write), grown FRAME_BLOCK frames at a time."""
+    for ds, v in zip(datasets, (step, time, value)):
+        if ds.shape[0] <= n:
+            ds.resize(n + FRAME_BLOCK, axis=0)
+        ds[n] = v
+
+
+def _trim(datasets, n):
+    for ds in datasets:
+        if ds.shape[0] != n:
+            ds.resize(n, axis=0)
 
 
 def _guarded(method):
@@ -189,20 +199,30 @@ class RunWriter:
                     g[key][:] = obs[f"potential_energy/{key}"][()]
                 g["value"].resize(g["step"].shape[0], axis=0)
         self.energy = {name: obs[name] for name in ENERGY_NAMES}
+        self._frame_series = [tuple(g[k] for k in ("step", "time", "value")) for g in
+                              [self.position, self.velocity, self.angular_velocity]
+                              + [self.energy[name] for name in ENERGY_NAMES]]
+        self._frames = int(self.position["step"].shape[0])
 
     @property
     def n_frames(self) -> int:
-        return int(self.position["step"].shape[0])
+        return self._frames
+
+    def _close(self):
+        """Trim the series to the frames written (so that the file on disk holds just those),
+        then close."""
+        for datasets in self._frame_series:
+            _trim(datasets, self._frames)
+        self.f.close()
 
     @_guarded
     def append_frame(self, state: State, energies: Energies):
         """One trajectory frame and one row of every energy."""
-        step, time = state.step, state.time
-        _append(self.position, step, time, state.pos)
-        _append(self.velocity, step, time, state.vel)
-        _append(self.angular_velocity, step, time, state.omega)
-        for name, fieldname in zip(ENERGY_NAMES, _ENERGY_FIELDS):
-            _append(self.energy[name], step, time, getattr(energies, fieldname))
+        n = self._frames
+        values = [state.pos, state.vel, state.omega] + [getattr(energies, f) for f in _ENERGY_FIELDS]
+        for datasets, value in zip(self._frame_series, values):
+            _append(datasets, n, state.step, state.time, value)
+        self._frames = n + 1
 
     @_guarded
     def flush(self):
@@ -216,7 +236,7 @@ class RunWriter:
     @_guarded
     def suspend(self):
         """Close the partial file (a complete, consistent HDF5 file on disk, for copying)."""
-        self.f.close()
+        self._close()
 
     @_guarded
     def resume(self):
@@ -233,7 +253,7 @@ class RunWriter:
         for k, v in results.items():
             g.attrs[k] = v
         g.attrs["complete"] = True
-        self.f.close()
+        self._close()
         fsync_path(self.tmp)
         os.replace(self.tmp, self.path)
         fsync_path(self.path.parent)
@@ -249,7 +269,7 @@ class RunWriter:
         except Exception:  # noqa: BLE001 - a full disk, ...: the log is not essential
             pass
         try:
-            self.f.close()
+            self.f.close() if self.failed else self._close()
         except Exception:  # noqa: BLE001 - closing after a failure
             pass
 
@@ -565,6 +585,17 @@ class RunFile:
         except Exception as exc:  # noqa: BLE001 - UnicodeDecodeError, OSError from h5py
             raise GranucolError(f"{self.path}: damaged log ({_short(exc)})") from None
         return text.split("\n") if text else []
+
+    def timing(self):
+        """The stage's time breakdown (core/timing.breakdown: seconds per section, rate), or
+        None for files written before it was recorded."""
+        text = self.f["granucol"].attrs.get("timing")
+        if text is None:
+            return None
+        try:
+            return json.loads(_plain(text))
+        except ValueError:
+            raise GranucolError(f"{self.path}: damaged file (the time breakdown does not read)") from None
 
     def energies(self) -> dict:
         """{'time': [F], name: [F] ...} of every energy series (m g d)."""

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import json
 import math
 import os
 import shutil
@@ -52,6 +53,7 @@ from granucol.io.lock import OutputLock
 from granucol.core.floor import floor_record, row_for
 from granucol.core.model import MAX_OVERLAP, column_geometry, model_parameters, si_scales
 from granucol.core.progress import Reporter
+from granucol.core.timing import Timer, breakdown, format_breakdown
 from granucol.io.runfile import ENERGY_NAMES, RunFile, RunWriter, damage, kind_of, set_aside
 from granucol.core.simulation import Simulation, State, estimated_bytes, estimated_pairs
 
@@ -247,12 +249,12 @@ class Stepper:
                  session: "_Session" = None):
         self.sim, self.reporter = sim, reporter
         self.guard, self.session = guard, session
-        self.events = []   # [interval_steps, handler]
+        self.events = []   # [interval_steps, handler, timing section]
         self.started = _time.perf_counter()
 
-    def every(self, interval_time: float, handler):
+    def every(self, interval_time: float, handler, section: str = "checks"):
         steps = max(int(round(interval_time / self.sim.params.dt)), 1)
-        self.events.append((steps, handler))
+        self.events.append((steps, handler, section))
 
     def run(self, max_steps: int) -> bool:
         """Step until a handler returns True (-> True) or max_steps (-> False)."""
@@ -262,18 +264,25 @@ class Stepper:
         ses = self.session
         ck_steps = ses.checkpoint_steps if ses else 0
         while st.step < max_steps:
-            intervals = [iv for iv, _ in self.events] + [progress_steps] + ([ck_steps] if ck_steps else [])
+            intervals = [iv for iv, _, _ in self.events] + [progress_steps] + ([ck_steps] if ck_steps else [])
             nxt = min(min((st.step // iv + 1) * iv for iv in intervals), max_steps)
             sim.run(nxt - st.step)
+            timer = sim.timer
             if self.guard:
-                self.guard.check()
-            for iv, handler in self.events:
-                if st.step % iv == 0 and handler():
-                    return True
+                with timer.section("guard"):
+                    self.guard.check()
+            for iv, handler, section in self.events:
+                if st.step % iv == 0:
+                    with timer.section(section):
+                        stop = handler()
+                    if stop:
+                        return True
             if ses:
-                ses.after_batch(ck_steps and st.step % ck_steps == 0)
-            self.reporter.progress(st.time, max_steps * sim.params.dt, st.step,
-                                   lambda: sim.energies().kinetic)
+                with timer.section("checkpoints"):
+                    ses.after_batch(ck_steps and st.step % ck_steps == 0)
+            with timer.section("progress"):
+                self.reporter.progress(st.time, max_steps * sim.params.dt, st.step,
+                                       lambda: sim.energies().kinetic)
         return False
 
     @property
@@ -758,23 +767,29 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
             run.guard = Guard(sim, cfg, memo.e_ref)
             memo.e_ref = run.guard.e_ref
             run.guard.peak = tuple(memo.max_overlap)
+            sim.timer = Timer()   # the stage's breakdown covers the Stepper's wall time
+            sim.timer.merge(memo.timing or {})
             run.stepper = stepper = Stepper(sim, rep, run.guard, ses)
 
             def save():
                 memo.rebuilds, memo.max_overlap = sim.rebuilds, run.guard.peak
+                memo.timing = sim.timer.as_record()
                 ses.ckpt.write(run.writer, sim.snapshot(),
                                dataclasses.replace(memo, wall_seconds=run.wall_seconds()),
                                stage.rng_state(), rep.lines)
             ses.save = save
-            stepper.every(stage.output_interval(), run.frame)
+            stepper.every(stage.output_interval(), run.frame, "frames")
             for interval, handler in stage.checks(run):
                 stepper.every(interval, handler)
             done = stepper.run(int(math.ceil(stage.max_time() / params.dt)))
-            if state.step % max(int(round(stage.output_interval() / params.dt)), 1):
-                run.frame()   # the last state is always a frame
-            results, say = stage.end(run, done)
+            with sim.timer.section("final"):
+                if state.step % max(int(round(stage.output_interval() / params.dt)), 1):
+                    run.frame()   # the last state is always a frame
+                results, say = stage.end(run, done)
+            timing = breakdown(sim.timer.as_record(), run.wall_seconds(), state.step, state.n, sim.rebuilds)
+            results["timing"] = json.dumps(timing)
             rep.close()
-            for line in say:
+            for line in format_breakdown(timing) + say:   # the stage's last word last
                 rep.message(line)
             run.writer.write_log(rep.lines)
             run.writer.finish(sim.snapshot(), results)
