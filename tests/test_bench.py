@@ -9,6 +9,7 @@ import pytest
 
 from granucol.checks import bench
 from granucol.cli import main
+from granucol.io.lammps_dump import read_lammps_dump
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -55,7 +56,7 @@ def test_lammps_dump_is_read_in_units_of_the_mean_diameter_and_tiled(tmp_path):
     text += "ITEM: ATOMS id radius mass x y\n" + "".join(f"{i} {r} {m} {x} {y}\n" for i, r, m, x, y in rows)
     path = tmp_path / "scene.dump"
     path.write_text(text)
-    pos, radius = bench.read_lammps_dump(path)
+    pos, radius = read_lammps_dump(path)
     assert np.allclose(radius * 2, [0.9, 1.1])           # sorted by id, mean diameter 1
     assert np.allclose(pos[:, 1], 0.5) and np.allclose(pos[1, 0] - pos[0, 0], 1.0)
     pos3, radius3 = bench.tile(pos, radius, 3)

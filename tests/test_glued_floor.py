@@ -104,7 +104,7 @@ def test_heights_and_energies_from_the_row_top(glued_run, capsys):
 def test_exports_mark_the_glued_disks(glued_run, tmp_path):
     run_file = glued_run / "tiny.h5"
     assert main(["export", str(run_file), "--lammps-dump", str(tmp_path / "t.dump")]) == 0
-    from granucol.pipeline.packing import read_dump_columns
+    from granucol.io.lammps_dump import read_dump_columns
     c = read_dump_columns(tmp_path / "t.dump", last=True)
     with RunFile(run_file) as run:
         g = run.glued()[1].size

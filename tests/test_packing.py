@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 from granucol.cli import main
-from granucol.pipeline.packing import file_sha256, read_dump_columns
+from granucol.io.lammps_dump import read_dump_columns
 from granucol.io.runfile import RunFile
+from granucol.pipeline.packing import file_sha256
 
 sys.path.insert(0, str(Path(__file__).parent))
 from conftest import TINY_TOML  # noqa: E402

@@ -5,7 +5,8 @@ benchmark's stiffness kL* = 7e5 and dt = t_c/50. Columns of up to 5000 disks are
 once by ``prepare`` (a few minutes for 5000) and cached under ~/.cache/granucol/bench; larger
 scenes are k copies of the 5000-disk column side by side (a ~ 3/k, the same packing and
 contacts per disk). Or any settled state read from a LAMMPS text dump (``ITEM: ATOMS id
-radius mass x y``, SI units; lengths scaled by the mean diameter), tiled the same way.
+radius mass x y``, SI units; lengths scaled by the mean diameter; io/lammps_dump.py), tiled the
+same way.
 Every scene's disks are numbered in cell order, row by row from the floor (in_cell_order), as
 prepare numbers its columns and as the probe sorts its scene.
 ``floor="glued"``: the column prepared on the default glued floor (core/floor.py; up to
@@ -34,8 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from granucol.core.model import ModelParameters, collision_time
-from granucol.pipeline.packing import read_lammps_dump  # noqa: F401 - the scene reader lives with the packings
 from granucol.core.simulation import Simulation, State
+from granucol.io.lammps_dump import read_lammps_dump
 from granucol.kernels.cells import spatial_order
 
 STIFFNESS = 7.0e5

@@ -15,7 +15,7 @@ Units: lengths in d (mean disk diameter), time in t*, velocity in sqrt(g d); z =
 
 
 def _export(args):
-    from granucol.io import export
+    from granucol.io import export, lammps_dump
     from granucol.io.runfile import RunFile
     if not (args.xdmf or args.vtk or args.lammps_dump):
         raise GranucolError("export: give at least one of --xdmf, --vtk DIR, --lammps-dump FILE")
@@ -28,8 +28,8 @@ def _export(args):
             if args.vtk:
                 written.append(("vtk", export.write_vtk(run, args.vtk, every=args.every)))
             if args.lammps_dump:
-                written.append(("lammps dump", export.write_lammps_dump(run, args.lammps_dump,
-                                                                        every=args.every)))
+                written.append(("lammps dump", lammps_dump.write_lammps_dump(run, args.lammps_dump,
+                                                                             every=args.every)))
         except OSError as exc:
             raise GranucolError(f"export: cannot write ({exc})") from None
         n = len(export.frame_indices(run, args.every))

@@ -1,6 +1,8 @@
 """Exports of a run file for other tools: an XDMF sidecar (ParaView reads the HDF5 through it),
-XML VTK point files per frame with a .pvd time series (ParaView, VisIt), a LAMMPS text dump
-(OVITO, LIGGGHTS/LAMMPS post-processing), and the analysis report as CSV.
+XML VTK point files per frame with a .pvd time series (ParaView, VisIt), and the analysis
+report, the deposit's profile and its disks as CSV. The LAMMPS text dump (OVITO,
+LIGGGHTS/LAMMPS post-processing) is written by io/lammps_dump.py, beside its reader, with the
+frame helpers of this module (frame_indices, prepare_out, with_floor).
 
 Units throughout: lengths in d (mean disk diameter), time in t* = t sqrt(g/d), velocity in
 sqrt(g d), angular velocity in sqrt(g/d). The runs are 2D (positions [frames, N, 2]); the 3D
@@ -39,7 +41,7 @@ def frame_indices(run, every: int = 1) -> list[int]:
     return idx
 
 
-def _prepare_out(path: Path, overwrite: bool):
+def prepare_out(path: Path, overwrite: bool):
     path = Path(path)
     if path.exists() and not overwrite:
         raise GranucolError(f"{path}: exists already; pass --overwrite to replace it")
@@ -96,7 +98,7 @@ def write_xdmf(run, path=None, every: int = 1, overwrite: bool = True) -> Path:
     Returns the path written (default: the run file with suffix .xdmf).
     """
     path = Path(path) if path else Path(run.path).with_suffix(".xdmf")
-    path = _prepare_out(path, overwrite)
+    path = prepare_out(path, overwrite)
     h5 = os.path.relpath(Path(run.path).resolve(), path.resolve().parent)
     h5 = h5.replace(os.sep, "/")
     part = run.f["particles/all"]
@@ -174,7 +176,7 @@ def write_vtk(run, directory, every: int = 1, overwrite: bool = True) -> Path:
     data radius, velocity (vx, vy, 0), speed, omega, stripe, id. Returns the .pvd path."""
     directory = Path(directory)
     stem = Path(run.path).stem
-    pvd = _prepare_out(directory / f"{stem}.pvd", overwrite)
+    pvd = prepare_out(directory / f"{stem}.pvd", overwrite)
     entries = []
     for i in frame_indices(run, every):
         fr = with_floor(run, run.frame(i))
@@ -209,62 +211,6 @@ def write_vtk(run, directory, every: int = 1, overwrite: bool = True) -> Path:
                    'byte_order="LittleEndian">\n <Collection>\n' + "".join(entries) +
                    ' </Collection>\n</VTKFile>\n')
     return pvd
-
-
-# -- LAMMPS text dump ---------------------------------------------------------------------------
-DUMP_COLUMNS = ("id", "type", "radius", "x", "y", "z", "vx", "vy", "vz", "omegaz", "stripe")
-
-
-def write_lammps_dump(run, path, every: int = 1, overwrite: bool = True) -> Path:
-    """A LAMMPS text dump, one snapshot per exported frame.
-
-    TIMESTEP is the integer step (t* = step * dt, dt in the run's parameters); the box is
-    fixed over all snapshots (x from the leftmost to the rightmost disk edge, y from the
-    floor to the highest top, z in [-0.5, 0.5]), boundaries 'ff ff pp'. Columns: id
-    (index + 1), type (stripe + 1, so OVITO colours stripes by type), radius, x, y, z = 0,
-    vx, vy, vz = 0, omegaz (the 2D angular velocity), stripe. With a glued floor its disks
-    follow the column's (ids N+1 ..), type max(stripe) + 2, stripe -1, and a last column
-    ``fixed`` (1 for them, 0 for the column) marks them.
-    """
-    path = _prepare_out(path, overwrite)
-    part = run.f["particles/all"]
-    steps = part["position/step"][()]
-    idx = frame_indices(run, every)
-    radius = part["radius"][()]
-    stripe = part["stripe"][()].astype(np.int64)
-    gpos, grad = run.glued()
-    columns, fixed = DUMP_COLUMNS, None
-    if grad.size:
-        columns = DUMP_COLUMNS + ("fixed",)
-        fixed = np.concatenate([np.zeros(len(radius), np.int64), np.ones(grad.size, np.int64)])
-        types = np.concatenate([stripe + 1, np.full(grad.size, int(stripe.max()) + 2)])
-        stripe = np.concatenate([stripe, np.full(grad.size, -1)])
-        radius = np.concatenate([radius, grad])
-    else:
-        types = stripe + 1
-    n = len(radius)
-    pos_all = part["position/value"][idx]
-    if grad.size:
-        pos_all = np.concatenate([pos_all, np.broadcast_to(gpos, (len(idx),) + gpos.shape)], axis=1)
-    pad = 1e-6   # d: the columns are rounded to 10 digits; keep every disk inside the box
-    xlo = float(np.min(pos_all[:, :, 0] - radius)) - pad
-    xhi = float(np.max(pos_all[:, :, 0] + radius)) + pad
-    yhi = float(np.max(pos_all[:, :, 1] + radius)) + pad
-    ids = np.arange(1, n + 1)
-    fmt = ["%d", "%d", "%.10g", "%.10g", "%.10g", "%d", "%.10g", "%.10g", "%d", "%.10g", "%d"]
-    if fixed is not None:
-        fmt.append("%d")
-    with open(path, "w") as f:
-        for i in idx:
-            fr = with_floor(run, run.frame(i))
-            f.write(f"ITEM: TIMESTEP\n{int(steps[i])}\nITEM: NUMBER OF ATOMS\n{n}\n"
-                    f"ITEM: BOX BOUNDS ff ff pp\n{xlo!r} {xhi!r}\n0 {yhi!r}\n-0.5 0.5\n"
-                    f"ITEM: ATOMS {' '.join(columns)}\n")
-            data = [ids, types, radius, fr["pos"][:, 0], fr["pos"][:, 1],
-                    np.zeros(n), fr["vel"][:, 0], fr["vel"][:, 1], np.zeros(n),
-                    fr["omega"], stripe] + ([] if fixed is None else [fixed])
-            np.savetxt(f, np.column_stack(data).astype(object), fmt=fmt)
-    return path
 
 
 # -- CSV of the analysis report -----------------------------------------------------------------

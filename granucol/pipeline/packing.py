@@ -1,5 +1,4 @@
-"""Packings read from files: the start of a collapse with ``column.packing = "file"``, and
-the LAMMPS text dumps that ``granucol bench --scene`` reads.
+"""Packings read from files: the start of a collapse with ``column.packing = "file"``.
 
 A packing file is either a granucol prepared run file (``granucol prepare``: the settled
 state is taken whole, contact history included, so a collapse from it at the config it was
@@ -8,7 +7,7 @@ with at least the columns id, radius, x, y; vx, vy and omegaz or omega are used 
 present, and stripe; other columns, such as mass or type, are ignored): its last frame
 (the settled column of an exported prepared file), lengths in d when the mean diameter is
 between 0.5 and 2 (the dumps ``granucol export --lammps-dump`` writes) and otherwise taken as
-SI metres and divided by the mean diameter. A dump's column is centred on x = 0, R0 is half
+SI metres and divided by the mean diameter (the file itself is parsed by io/lammps_dump.py). A dump's column is centred on x = 0, R0 is half
 its width and H0 its height (analysis.column_height); its contacts start with no history.
 Its disks are numbered in cell order (row by row of linked cells from the floor, as a
 prepared column's placement numbers its disks): a pair belongs to its disk of smaller id, so
@@ -37,56 +36,12 @@ from pathlib import Path
 import numpy as np
 
 from granucol.errors import GranucolError
+from granucol.io.lammps_dump import read_dump_columns
 
 OVERLAP_TOLERANCE = 0.1   # of the smaller radius: settled contacts are far shallower (< 0.02)
-DUMP_NEEDS = ("id", "radius", "x", "y")
 # collapse keys: what a collapse from a packing may change (recorded when it differs);
 # the others made the packing and are not used by a collapse from a file
 PACKING_KEYS = ("column.", "prepare.", "material.size_spread", "run.seed")
-
-
-def read_dump_columns(path, last: bool = False) -> dict:
-    """{column name: values [N]} of the first (``last``: the last) frame of a LAMMPS text
-    dump, sorted by id; ValueError (one line naming the file) when it is not one or lacks
-    DUMP_NEEDS."""
-    path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a LAMMPS text dump (binary data)") from None
-    try:
-        counts = [k for k, line in enumerate(lines) if line.strip() == "ITEM: NUMBER OF ATOMS"]
-        head = counts[-1 if last else 0]
-        n = int(lines[head + 1])
-        at = next(k for k in range(head, len(lines)) if lines[k].startswith("ITEM: ATOMS"))
-    except (StopIteration, ValueError, IndexError):
-        raise ValueError(f"{path}: not a LAMMPS text dump (no 'ITEM: NUMBER OF ATOMS' / 'ITEM: ATOMS')") from None
-    cols = lines[at].split()[2:]
-    missing = [c for c in DUMP_NEEDS if c not in cols]
-    if missing:
-        raise ValueError(f"{path}: the ATOMS line needs columns {' '.join(DUMP_NEEDS)}; "
-                         f"{', '.join(missing)} missing (it has {' '.join(cols)})")
-    rows = lines[at + 1: at + 1 + n]
-    if len(rows) < n or n < 1:
-        raise ValueError(f"{path}: the dump says {n} atoms but holds {len(rows)} lines after ITEM: ATOMS")
-    try:
-        data = np.loadtxt(rows, ndmin=2)
-    except ValueError as exc:
-        raise ValueError(f"{path}: unreadable ATOMS rows ({str(exc).splitlines()[0][:120]})") from None
-    if data.shape[1] != len(cols):
-        raise ValueError(f"{path}: ATOMS rows have {data.shape[1]} values, the header names {len(cols)} columns")
-    data = data[np.argsort(data[:, cols.index("id")], kind="stable")]
-    return {c: data[:, k] for k, c in enumerate(cols)}
-
-
-def read_lammps_dump(path) -> tuple[np.ndarray, np.ndarray]:
-    """Positions [N, 2] and radii [N] from the first frame of a LAMMPS text dump with columns
-    id radius (mass) x y (SI), in units of the mean diameter; sorted by id (granucol bench)."""
-    c = read_dump_columns(path)
-    radius = c["radius"]
-    d = 2.0 * radius.mean()
-    pos = np.column_stack([c["x"], c["y"]]) / d
-    return pos, radius / d
 
 
 def file_sha256(path) -> str:
