@@ -34,7 +34,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from granucol.kernels.cells import cluster_labels, neighbor_list
+from granucol.analysis.clusters import cluster_labels
+from granucol.kernels.cells import neighbor_list
 
 CONTACT_GAP = 0.05   # d: disks closer than this belong to the same deposit
 REST_SPEED = 0.02    # sqrt(g d): disks slower than this (|v| + |omega| r) are at rest

@@ -3,7 +3,7 @@
 Owns: which pairs of disks the step looks at, and the order in which a disk sums them.
 Inputs: pos [N, 2] and radius [N] (d), the skin (d), ids [N] (persistent id of each slot).
 Outputs (int64): nbr_start [N+1], nbr_list [M], nbr_pair [M], nbr_split [N], pair_i [P],
-pair_j [P] (see build_neighbor_list); cluster labels [N].
+pair_j [P] (see build_neighbor_list).
 
 Binning is a counting sort of disks into square cells of side >= 2 r_max + skin over the
 disks' bounding box. The neighbour list is a full CSR list (every disk lists every partner
@@ -191,28 +191,3 @@ def spatial_order(pos, radius, skin) -> np.ndarray:
     cell = 2.0 * float(radius.max()) + skin
     _, _, cell_of, _, _, _, _, _ = bin_disks(pos, cell, 4 * pos.shape[0] + 64)
     return np.argsort(cell_of, kind="stable")
-
-
-@njit(cache=True)
-def _find(parent, i):
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
-
-
-@njit(cache=True)
-def cluster_labels(pair_i, pair_j, n):
-    """Connected components of the graph given by pairs: label[N] (a root index per disk)."""
-    parent = np.arange(n)
-    for p in range(pair_i.size):
-        a = _find(parent, pair_i[p])
-        b = _find(parent, pair_j[p])
-        if a != b:
-            if a < b:
-                parent[b] = a
-            else:
-                parent[a] = b
-    for i in range(n):
-        parent[i] = _find(parent, i)
-    return parent
