@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from granucol.checks.check import Check, crossing, scene_parameters
 from granucol.core.simulation import Simulation, State
 
 ROLL_KL = 1.0e5
@@ -28,7 +29,6 @@ STOP_FRICTIONS = (0.05, 0.1, 0.2)
 
 
 def _parameters(mu_r: float, dt_fraction: float = ROLL_DT_FRACTION):
-    from granucol.checks.verify import scene_parameters
     p = scene_parameters(eps=0.75, mu=ROLL_MU, kl=ROLL_KL, m_eff=1.0, dt_fraction=dt_fraction,
                          gravity=1.0)
     return dataclasses.replace(p, rolling_friction=mu_r, wall_rolling_friction=mu_r)
@@ -60,13 +60,12 @@ def rolling_stop(mu_r: float, v0: float = 0.5, chunk: int = 50):
 
 
 def case_rolling_stop():
-    from granucol.checks.verify import Check, _crossing
     checks = []
     v0 = 0.5
     for mu_r in STOP_FRICTIONS:
         t, x, v, st, sim = rolling_stop(mu_r, v0)
         k = int(np.argmax(v <= 0.0))
-        t_stop = _crossing(t[k - 1], v[k - 1], t[k], v[k])
+        t_stop = crossing(t[k - 1], v[k - 1], t[k], v[k])
         decel = v[: k // 2 + 1]
         slope = np.polyfit(t[: k // 2 + 1], decel, 1)[0]
         e = sim.energies()
@@ -130,7 +129,6 @@ def rocked_disk(mu_r: float, torque: float, duration: float):
 
 
 def case_rocking():
-    from granucol.checks.verify import Check
     checks = []
     mu_r = 0.1
     p = _parameters(mu_r)
@@ -175,5 +173,3 @@ def case_rocking():
     ]
     return checks
 
-
-ROLLING_CASES = {"rolling-stop": case_rolling_stop, "rocking": case_rocking}

@@ -10,59 +10,23 @@ Adapted to 2D disks (I = m r^2/2) from Chung & Ooi, Granular Matter 13, 643 (201
 For a disk, the contact-point slip changes by 3x the tangential impulse over m (1 from
 translation, m r^2/I = 2 from rotation), so an impact slides throughout when
 V_t/V_n > 3 mu (1 + eps) and otherwise ends rolling.
+
+The rolling-resistance cases are in rolling_cases.py; the Check row and the parameters of a
+hand-built scene, which both modules use, in check.py.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from granucol.checks.rolling_cases import ROLLING_CASES
+from granucol.checks import rolling_cases
+from granucol.checks.check import KL, Check, crossing, scene_parameters
 from granucol.core.model import ModelParameters, collision_time
 from granucol.core.simulation import Simulation, State
 
-KL = 6.91e5          # the paper's loading stiffness, m g / d
 GAP = 1e-4           # initial gap of impact scenes, d
-
-
-@dataclass
-class Check:
-    """One verified quantity. rel_error = |measured - expected| / scale, with scale = |expected|
-    unless the quantity is zero in theory (then a stated natural scale)."""
-    name: str
-    quantity: str
-    measured: float
-    expected: float
-    tolerance: float
-    inputs: dict = field(default_factory=dict)
-    scale: float | None = None
-
-    @property
-    def rel_error(self) -> float:
-        scale = self.scale if self.scale is not None else abs(self.expected)
-        return abs(self.measured - self.expected) / scale
-
-    @property
-    def passed(self) -> bool:
-        return bool(np.isfinite(self.measured) and self.rel_error <= self.tolerance)
-
-    def as_dict(self) -> dict:
-        d = asdict(self)
-        d.pop("scale")
-        d.update(rel_error=self.rel_error, passed=self.passed)
-        return d
-
-
-def scene_parameters(eps=0.75, mu=0.0, mu_wall=None, kl=KL, m_eff=0.5, dt_fraction=1 / 200,
-                     gravity=0.0, kt_ratio=2 / 7, skin=0.3, integrator="verlet") -> ModelParameters:
-    """ModelParameters for a hand-built scene; dt = dt_fraction * t_c(m_eff), kU = kL/eps^2."""
-    ku = kl / eps ** 2
-    tc = collision_time(m_eff, kl, ku)
-    return ModelParameters(kappa_loading=kl, kappa_unloading=ku, kappa_tangential=kt_ratio * kl,
-                           friction=mu, wall_friction=mu if mu_wall is None else mu_wall,
-                           restitution=eps, collision_time=tc, dt=dt_fraction * tc,
-                           neighbor_skin=skin, gravity=gravity, integrator=integrator)
 
 
 def dt2_tolerance(dt_fraction: float) -> float:
@@ -81,11 +45,6 @@ def lever_arm_moment(v_n: float, m_eff: float, kl: float, ku: float) -> float:
     amp = dm * kl / ku
     wl, wu = math.sqrt(kl / m_eff), math.sqrt(ku / m_eff)
     return kl * dm * dm * math.pi / (4 * wl) + ku * amp * ((dm - amp) + amp * math.pi / 4) / wu
-
-
-def _crossing(t0, g0, t1, g1):
-    """Time where a gap, linear between (t0, g0) and (t1, g1), crosses zero."""
-    return t0 + (t1 - t0) * g0 / (g0 - g1)
 
 
 @dataclass
@@ -119,7 +78,7 @@ def run_impact(state: State, params: ModelParameters, gap_fn, force_fn, max_time
         sim.run(1)
         g = gap_fn(state)
         if math.isnan(t_touch) and g < 0.0:
-            t_touch = _crossing(state.time - dt, g_prev, state.time, g)
+            t_touch = crossing(state.time - dt, g_prev, state.time, g)
         if g < 0.0:
             times.append(state.time)
             overlaps.append(-g)
@@ -135,7 +94,7 @@ def run_impact(state: State, params: ModelParameters, gap_fn, force_fn, max_time
     peak = float(overlaps.max()) if overlaps.size else 0.0
     loaded = overlaps - peak * (1.0 - params.kappa_loading / params.kappa_unloading)
     k = int(np.argmax(overlaps)) + int(np.argmax(loaded[np.argmax(overlaps):] <= 0.0))
-    t_end = _crossing(times[k - 1], loaded[k - 1], times[k], loaded[k]) if k > 0 else math.nan
+    t_end = crossing(times[k - 1], loaded[k - 1], times[k], loaded[k]) if k > 0 else math.nan
     return Impact(t_end - t_touch, peak, state.vel.copy(), state.omega.copy(), sim, energy0,
                   (overlaps[:-1], np.array(forces[:-1])))
 
@@ -459,7 +418,7 @@ def case_sliding_to_rolling():
         sim.run(1)
         slip = st.vel[0, 0] + st.omega[0] * r
         if math.isnan(t_stop) and slip <= 0.0:
-            t_stop = _crossing(t_prev, slip_prev, st.time, slip)
+            t_stop = crossing(t_prev, slip_prev, st.time, slip)
         slip_prev, t_prev = slip, st.time
         if st.time > 1.5 * t_roll:
             late_v.append(st.vel[0, 0])
@@ -730,7 +689,8 @@ CASES = {
     "gas": case_elastic_gas,
     "resting": case_resting_stack,
     "hooke": case_hooke_impact,
-    **ROLLING_CASES,      # 11 and 12: rolling resistance (rolling_cases.py)
+    "rolling-stop": rolling_cases.case_rolling_stop,
+    "rocking": rolling_cases.case_rocking,
     "two_supports": lambda: case_two_supports() + case_two_supports(rolling_friction=0.1),
 }
 
