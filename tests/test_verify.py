@@ -1,9 +1,10 @@
 """The verification cases (granucol verify) pass, through the pytest suite and the CLI."""
 import json
+from pathlib import Path
 
 import pytest
 
-from granucol.checks import verify
+from granucol.checks import registry, verify
 from granucol.cli import main
 
 
@@ -44,3 +45,42 @@ def test_cli_verify_json_and_plots(tmp_path, capsys):
 def test_cli_verify_unknown_case_is_an_input_error(capsys):
     assert main(["verify", "--case", "nonsense"]) == 2
     assert "nonsense" in capsys.readouterr().err
+
+
+def test_cli_verify_help_lists_every_registered_case(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["verify", "--help"])
+    assert exit_.value.code == 0
+    text = capsys.readouterr().out
+    listed = {line.split()[1] for line in text.splitlines()
+              if line.strip() and line.split()[0] in {c.number for c in registry.CASES}}
+    assert listed == set(verify.CASES) == set(registry.NAMES)
+
+
+def test_case_names_have_one_style_and_the_old_spellings_still_select_them():
+    assert all("_" not in name and name == name.lower() for name in verify.CASES)
+    assert registry.canonical("two_supports") == "two-supports" in verify.CASES
+    assert registry.canonical("rolling_stop") == "rolling-stop" in verify.CASES
+    with pytest.raises(ValueError, match="two_support'"):
+        verify.run_all(["two_support"])
+
+
+def test_cli_verify_prints_a_line_per_case_unless_quiet(capsys):
+    assert main(["verify", "--case", "elastic"]) == 0
+    out, err = capsys.readouterr()
+    (line,) = [ln for ln in err.splitlines() if ln.startswith("[verify]")]
+    n = sum(1 for ln in out.splitlines() if ln.startswith("1 elastic impact"))
+    assert line.split()[1:3] == ["1", "elastic"] and f"{n} of {n:3d} checks passed" in line
+    assert line.endswith(" s")
+    assert main(["verify", "--case", "elastic", "--quiet"]) == 0
+    assert "[verify]" not in capsys.readouterr().err
+
+
+def test_readme_numbers_every_case_without_a_gap():
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = text.split("## Verification", 1)[1].split("\n## ", 1)[0]
+    numbers = [int(line.split(".", 1)[0]) for line in section.splitlines() if line[:1].isdigit()]
+    assert numbers == list(range(1, len(numbers) + 1))
+    assert {c.number for c in registry.CASES} <= {str(n) for n in numbers} | {"2b"}
+    for name in verify.CASES:
+        assert f"`{name}`" in section

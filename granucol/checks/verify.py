@@ -11,17 +11,19 @@ For a disk, the contact-point slip changes by 3x the tangential impulse over m (
 translation, m r^2/I = 2 from rotation), so an impact slides throughout when
 V_t/V_n > 3 mu (1 + eps) and otherwise ends rolling.
 
-The rolling-resistance cases are in rolling_cases.py; the Check row and the parameters of a
-hand-built scene, which both modules use, in check.py.
+CASES binds every name of checks/registry.py (what --case accepts) to the function that runs
+it; the rolling-resistance cases are in rolling_cases.py, the Check row and the parameters of a
+hand-built scene in check.py.
 """
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from granucol.checks import rolling_cases
+from granucol.checks import registry, rolling_cases
 from granucol.checks.check import KL, Check, crossing, scene_parameters
 from granucol.core.model import ModelParameters, collision_time
 from granucol.core.simulation import Simulation, State
@@ -691,26 +693,35 @@ CASES = {
     "hooke": case_hooke_impact,
     "rolling-stop": rolling_cases.case_rolling_stop,
     "rocking": rolling_cases.case_rocking,
-    "two_supports": lambda: case_two_supports() + case_two_supports(rolling_friction=0.1),
+    "two-supports": lambda: case_two_supports() + case_two_supports(rolling_friction=0.1),
 }
+if tuple(CASES) != registry.NAMES:   # the registry is what --case accepts and --help lists
+    raise RuntimeError(f"verify.CASES {list(CASES)} and checks/registry.py {list(registry.NAMES)} "
+                       f"must name the same cases in the same order")
 
 
 SWEEPS = {"restitution": restitution_sweep, "oblique": oblique_sweep, "gas": gas_errors}
 
 
-def run_all(names=None):
-    """Run the named cases (all by default). Returns (checks, data) with data the raw sweeps
-    of cases 2, 4 and 7 (for the figures), keyed by case name."""
-    unknown = set(names or ()) - set(CASES)
+def run_all(names=None, progress=None):
+    """Run the named cases (all by default; '_' in a name is read as '-'). Returns (checks,
+    data) with data the raw sweeps of cases 2, 4 and 7 (for the figures), keyed by case name.
+    ``progress(name, checks, seconds)``, when given, is called as each case finishes."""
+    keys = [registry.canonical(n) for n in names] if names else list(CASES)
+    unknown = {n for n, k in zip(names or (), keys) if k not in CASES}
     if unknown:
         raise ValueError(f"unknown verification case(s) {sorted(unknown)}; known: {list(CASES)}")
     checks, data = [], {}
-    for key in names or CASES:
+    for key in keys:
+        start = time.perf_counter()
         if key in SWEEPS:
             data[key] = SWEEPS[key]()
-            checks += CASES[key](data[key])
+            done = CASES[key](data[key])
         else:
-            checks += CASES[key]()
+            done = CASES[key]()
+        checks += done
+        if progress is not None:
+            progress(key, done, time.perf_counter() - start)
     return checks, data
 
 

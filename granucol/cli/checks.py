@@ -3,14 +3,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from granucol.errors import GranucolError
 
 
 def _verify(args):
     from granucol.checks import verify
+    progress = None if args.quiet or args.json else _case_done
     try:
-        checks, data = verify.run_all(args.case or None)
+        checks, data = verify.run_all(args.case or None, progress=progress)
     except ValueError as exc:
         raise GranucolError(str(exc)) from None
     passed = all(c.passed for c in checks)
@@ -26,6 +28,15 @@ def _verify(args):
         for p in figures:
             print(f"figure: {p}")
     return 0 if passed else 1
+
+
+def _case_done(name, checks, seconds):
+    """One line on stderr as a case finishes: its number and name, checks passed, seconds."""
+    from granucol.checks import registry
+    n_pass = sum(c.passed for c in checks)
+    width = max(len(n) for n in registry.NAMES)
+    print(f"[verify] {registry.BY_NAME[name].number:>3s} {name:{width}s} {n_pass:3d} of {len(checks):3d} "
+          f"checks passed {seconds:7.1f} s", file=sys.stderr, flush=True)
 
 
 def _int_list(text: str) -> list[int]:
@@ -86,16 +97,19 @@ def _bench(args):
 
 
 def register(sub):
+    from granucol.checks import registry   # plain data: --help stays instant
     p = sub.add_parser("verify", help="run the verification cases against analytic results",
-                       description="Impacts, rolling, an elastic gas, resting stacks and a disk "
-                                   "resting on two fixed disks through "
-                                   "the same kernels and driver as a collapse, each compared "
-                                   "with its analytic result. Exit 0 when all pass, 1 otherwise.")
-    p.add_argument("--json", action="store_true", help="print one JSON document")
+                       description="Impacts, rolling, an elastic gas, resting stacks, the hooke "
+                                   "law, rolling resistance and a disk resting on two fixed disks "
+                                   "through the same kernels and driver as a collapse, each "
+                                   "compared with its analytic result. A line on stderr as each "
+                                   "case finishes, then the table. Exit 0 when all pass, 1 otherwise.",
+                       epilog=registry.help_text(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json", action="store_true", help="print one JSON document (no per-case lines)")
     p.add_argument("--plot", metavar="DIR", help="write the figures of cases 2, 4 and 7 into DIR")
     p.add_argument("--case", action="append", metavar="NAME",
-                   help="run only this case (repeatable): elastic, restitution, repeated, unequal, "
-                        "oblique, spin, rolling, gas, resting, hooke, two_supports")
+                   help="run only this case (repeatable; one of the names below, '_' read as '-')")
+    p.add_argument("--quiet", action="store_true", help="no per-case lines")
     p.set_defaults(func=_verify)
 
     p = sub.add_parser("bench", help="throughput of the collapse kernels",
