@@ -6,9 +6,11 @@ and the map between a law's history columns and the arrays of a State.
 Each law is a module (walton_braun, hooke, cundall_strack, ...) that declares
     NAME, PARAMETERS (names of its packed parameters), HISTORY (names of its history columns),
     LOSS (the name of its one loss channel), parameters(ModelParameters) -> values,
-    make(P, H) -> its kernel functions, with its parameters at prm[P:] and history at column H
+    make(P) -> its kernel functions (load, force or torque, stored), with its parameters at
+    prm[P:]; the kernels hand each function its history value and store the one it returns
     (its stored-energy function must give +0.0 for a zero history: kernels/step.py books an
-    open pair's opening loss from it without testing whether the pair just opened), and may
+    open pair's opening loss from it without testing whether the pair just opened); a rolling
+    law declares ACTIVE (False: the kernels are built without rolling code); a law may
     declare MARKS_CONTACT (a normal law: its history is not zero after any step with an
     overlap, and its force zero after a step without) or UNLOADED_ZERO (a tangential or
     rolling law: its spring is zero after a step without normal force); with all three laws

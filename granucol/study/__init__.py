@@ -1,5 +1,7 @@
-"""Many columns: sweep files, members run as processes locally or on Dask, results tables
-and fits.
+"""Many columns.
+
+Modules:
+    sweep  sweep files, members run as processes locally or on Dask, results tables and fits
 
 May import: errors, core, io, analysis, pipeline.
 """
