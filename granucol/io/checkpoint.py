@@ -33,7 +33,7 @@ from pathlib import Path
 
 import h5py
 
-from granucol.core.config import Config, config_differences, config_from_text
+from granucol.core.config import Config, config_differences
 from granucol.errors import GranucolError, SimulationError
 from granucol.io.runfile import LIBVER, RunFile, RunWriter, copy_new, write_log, write_state
 from granucol.core.simulation import State
@@ -252,7 +252,9 @@ def load(path: Path, stage: str, cfg: Config) -> Resumed:
         attrs = ck.checkpoint_attrs
         if attrs.get("stage") != stage:
             raise GranucolError(f"{path}: a checkpoint of stage '{attrs.get('stage')}', expected '{stage}'")
-        diff = config_differences(config_from_text(ck.config_text, source=str(path)), cfg, "resume")
+        # refused as stages._load_prepared refuses a prepared file: the same two tests, on
+        # another file, with another remedy in the message
+        diff = config_differences(ck.config(), cfg, "resume")
         if diff:
             raise GranucolError(
                 f"{path}: the checkpoint was made with a different config ({', '.join(diff)} differ); "

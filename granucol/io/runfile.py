@@ -420,6 +420,12 @@ class RunFile:
         v = self.f["parameters/config"][()]
         return v.decode() if isinstance(v, bytes) else str(v)
 
+    def config(self):
+        """The Config the run was made with (its stored config text, read as a config file
+        at this path)."""
+        from granucol.core.config import config_from_text
+        return config_from_text(self.config_text, source=str(self.path))
+
     def glued(self) -> tuple[np.ndarray, np.ndarray]:
         """The glued floor's fixed disks (pos [G, 2], radius [G], d); empty for a flat floor
         and for files written before the glued floor existed."""

@@ -126,13 +126,13 @@ def load_packing(cfg) -> Packing:
 
 
 def _from_run_file(cfg, path: Path) -> Packing:
-    from granucol.core.config import config_differences, config_from_text
+    from granucol.core.config import config_differences
     from granucol.io.runfile import RunFile
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' run file; a packing is a prepared column "
                                 f"('granucol prepare' writes <stem>_prepared.h5)")
-        made = config_from_text(pf.config_text, source=str(path))
+        made = pf.config()
         state, prm = pf.state(), pf.parameters
     if made.floor.kind != cfg.floor.kind or (cfg.floor.kind == "glued" and (
             made.floor.diameter, made.floor.spacing) != (cfg.floor.diameter, cfg.floor.spacing)):

@@ -44,7 +44,7 @@ import numpy as np
 from granucol.analysis import deposit as analysis
 from granucol.io import checkpoint
 from granucol.io.checkpoint import Checkpointer, ResumeState, checkpoint_path
-from granucol.core.config import Config, config_differences, config_from_text, config_warnings
+from granucol.core.config import Config, config_differences, config_warnings
 from granucol.errors import BlowUp, GranucolError, Interrupted, SimulationError
 from granucol.io.lock import OutputLock
 from granucol.core.floor import floor_record, row_for
@@ -335,7 +335,8 @@ def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: 
     with RunFile(path) as pf:
         if pf.stage != "prepared":
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
-        diff = config_differences(config_from_text(pf.config_text, source=str(path)), cfg, "physics")
+        # the two tests checkpoint.load makes of a checkpoint, with this file's remedy
+        diff = config_differences(pf.config(), cfg, "physics")
         if diff:
             raise GranucolError(
                 f"{path}: prepared with a different config ({', '.join(diff)} differ); "
