@@ -1,11 +1,13 @@
-"""Command line: granucol prepare | collapse | analyze | verify | bench | info | plot | movie |
-export.
+"""Command line: granucol prepare | collapse | analyze | verify | bench | sweep | info | plot |
+movie | export.
 
 Results go to stdout, progress and messages to stderr. Exit status: 0 ok, 1 the run failed,
 2 bad input (config, file, arguments), 75 another process is writing the same output (see
 io/lock.py). One module per command (stages: prepare and collapse; analyze; checks: verify
 and bench; sweep; info; plot; movie; export), each with its handlers and a ``register(sub)``
 that declares its parsers; heavy imports happen inside the handlers so that --help is instant.
+common declares what several commands share (a command's parser, the run-file argument, the
+--color and verbosity options); __main__ runs ``python -m granucol.cli``.
 """
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
 """granucol analyze: the report of a collapse run, its CSV, profile and figures."""
 from __future__ import annotations
 
-import argparse
 import json
+
+from granucol.cli.common import add_run_file, command_parser
 
 
 ANALYZE_EXAMPLES = """examples:
@@ -49,12 +50,13 @@ def _analyze(args):
 
 
 
+# declared as every command's parser is (cli/__init__.py); the words are this command's
 def register(sub):
-    p = sub.add_parser("analyze", help="height, spread and energy budget of a run",
-                       description="Report the final deposit, energies and largest overlaps of "
-                                   "a collapse run (its .h5 file, not its config).",
-                       epilog=ANALYZE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run file written by 'granucol collapse' (its run.output, not the config)")
+    p = command_parser(sub, "analyze", "height, spread and energy budget of a run",
+                       "Report the final deposit, energies and largest overlaps of "
+                       "a collapse run (its .h5 file, not its config).",
+                       ANALYZE_EXAMPLES)
+    add_run_file(p, "run file written by 'granucol collapse' (its run.output, not the config)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--csv", metavar="FILE",
                    help="also write the report as CSV (a header row and one row; '-' for stdout "

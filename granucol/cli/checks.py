@@ -5,6 +5,7 @@ import argparse
 import json
 import sys
 
+from granucol.cli.common import command_parser
 from granucol.errors import GranucolError
 
 
@@ -98,13 +99,13 @@ def _bench(args):
 
 def register(sub):
     from granucol.checks import registry   # plain data: --help stays instant
-    p = sub.add_parser("verify", help="run the verification cases against analytic results",
-                       description="Impacts, rolling, an elastic gas, resting stacks, the hooke "
-                                   "law, rolling resistance and a disk resting on two fixed disks "
-                                   "through the same kernels and driver as a collapse, each "
-                                   "compared with its analytic result. A line on stderr as each "
-                                   "case finishes, then the table. Exit 0 when all pass, 1 otherwise.",
-                       epilog=registry.help_text(), formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, "verify", "run the verification cases against analytic results",
+                       "Impacts, rolling, an elastic gas, resting stacks, the hooke "
+                       "law, rolling resistance and a disk resting on two fixed disks "
+                       "through the same kernels and driver as a collapse, each "
+                       "compared with its analytic result. A line on stderr as each "
+                       "case finishes, then the table. Exit 0 when all pass, 1 otherwise.",
+                       registry.help_text())
     p.add_argument("--json", action="store_true", help="print one JSON document (no per-case lines)")
     p.add_argument("--plot", metavar="DIR", help="write the figures of cases 2, 4 and 7 into DIR")
     p.add_argument("--case", action="append", metavar="NAME",
@@ -112,13 +113,12 @@ def register(sub):
     p.add_argument("--quiet", action="store_true", help="no per-case lines")
     p.set_defaults(func=_verify)
 
-    p = sub.add_parser("bench", help="throughput of the collapse kernels",
-                       description="Particle-steps per second of the collapse kernels on a "
-                                   "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
-                                   "removed), after a warm-up that excludes compilation; kernel "
-                                   "shares, rebuilds, memory and start-up time.",
-                       epilog="example: granucol bench --n 5000 --threads 1,2 --json",
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, "bench", "throughput of the collapse kernels",
+                       "Particle-steps per second of the collapse kernels on a "
+                       "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
+                       "removed), after a warm-up that excludes compilation; kernel "
+                       "shares, rebuilds, memory and start-up time.",
+                       "example: granucol bench --n 5000 --threads 1,2 --json")
     p.add_argument("--n", type=_int_list, metavar="N[,N...]",
                    help="column sizes (default 1000,5000,20000)")
     p.add_argument("--large", action="store_true", help="also N = 100000")

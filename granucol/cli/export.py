@@ -1,8 +1,7 @@
 """granucol export: XDMF, VTK and LAMMPS-dump files of a run."""
 from __future__ import annotations
 
-import argparse
-
+from granucol.cli.common import add_run_file, command_parser
 from granucol.errors import GranucolError
 
 
@@ -38,13 +37,14 @@ def _export(args):
     return 0
 
 
+# declared as every command's parser is (cli/__init__.py); the words are this command's
 def register(sub):
-    p = sub.add_parser("export", help="write files for ParaView, OVITO, LAMMPS tools",
-                       description="Export the trajectory of a run: an XDMF sidecar that lets "
-                                   "ParaView read the HDF5 file itself, XML VTK point files per "
-                                   "frame with a .pvd time series, or a LAMMPS text dump.",
-                       epilog=EXPORT_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run file (prepared column or collapse)")
+    p = command_parser(sub, "export", "write files for ParaView, OVITO, LAMMPS tools",
+                       "Export the trajectory of a run: an XDMF sidecar that lets "
+                       "ParaView read the HDF5 file itself, XML VTK point files per "
+                       "frame with a .pvd time series, or a LAMMPS text dump.",
+                       EXPORT_EXAMPLES)
+    add_run_file(p)
     p.add_argument("--xdmf", nargs="?", const=True, metavar="FILE",
                    help="write an XDMF sidecar (default: the run file with suffix .xdmf)")
     p.add_argument("--vtk", metavar="DIR", help="write <stem>_NNNNN.vtp per frame and <stem>.pvd into DIR")

@@ -1,7 +1,7 @@
 """granucol info: what a run file holds."""
 from __future__ import annotations
 
-import argparse
+from granucol.cli.common import add_run_file, command_parser
 
 
 INFO_EXAMPLES = """examples:
@@ -28,12 +28,13 @@ def _info(args):
     return 0
 
 
+# declared as every command's parser is (cli/__init__.py); the words are this command's
 def register(sub):
-    p = sub.add_parser("info", help="what a run file holds",
-                       description="Stage, N, aspect ratio, frames and times, physics and how "
-                                   "the run ended, in a few lines.",
-                       epilog=INFO_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run file (prepared column or collapse)")
+    p = command_parser(sub, "info", "what a run file holds",
+                       "Stage, N, aspect ratio, frames and times, physics and how "
+                       "the run ended, in a few lines.",
+                       INFO_EXAMPLES)
+    add_run_file(p)
     p.add_argument("--parameters", action="store_true", help="also every stored parameter")
     p.add_argument("--log", action="store_true", help="also the stored log of the run")
     p.set_defaults(func=_info)

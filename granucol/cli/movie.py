@@ -1,7 +1,7 @@
 """granucol movie: an animation of a run."""
 from __future__ import annotations
 
-import argparse
+from granucol.cli.common import add_color, add_run_file, command_parser
 
 
 MOVIE_EXAMPLES = """examples:
@@ -22,17 +22,17 @@ def _movie(args):
     return 0
 
 
+# declared as every command's parser is (cli/__init__.py); the words are this command's
 def register(sub):
-    p = sub.add_parser("movie", help="animate a run (MP4 with ffmpeg, else GIF)",
-                       description="Animate the stored frames with the time in t*. Video "
-                                   "suffixes (.mp4) use ffmpeg when it is found and fall back "
-                                   "to an animated GIF through Pillow (saying so); .gif always "
-                                   "uses Pillow.",
-                       epilog=MOVIE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run file (prepared column or collapse)")
+    p = command_parser(sub, "movie", "animate a run (MP4 with ffmpeg, else GIF)",
+                       "Animate the stored frames with the time in t*. Video "
+                       "suffixes (.mp4) use ffmpeg when it is found and fall back "
+                       "to an animated GIF through Pillow (saying so); .gif always "
+                       "uses Pillow.",
+                       MOVIE_EXAMPLES)
+    add_run_file(p)
     p.add_argument("output", help="movie file, .mp4 or .gif")
-    p.add_argument("--color", choices=("stripe", "speed", "rotation"), default="stripe",
-                   help="colour the disks by tracer stripe (default), speed or angular velocity")
+    add_color(p)
     p.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
     p.add_argument("--every", type=int, default=1, metavar="K", help="use every K-th stored frame")
     p.add_argument("--width", type=int, default=800, metavar="PX", help="width in pixels (default 800)")

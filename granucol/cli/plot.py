@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from granucol.cli.common import add_color, add_run_file, command_parser
 from granucol.errors import GranucolError
 
 
@@ -50,18 +51,18 @@ def _plot(args):
     return 0
 
 
+# declared as every command's parser is (cli/__init__.py); the words are this command's
 def register(sub):
-    p = sub.add_parser("plot", help="snapshots of a run (the paper's Figure 1)",
-                       description="Draw the disks as circles at their true radii, with the "
-                                   "floor, at chosen times, one panel each. The format follows "
-                                   "the output suffix (.png, .pdf, .svg).",
-                       epilog=PLOT_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run file (prepared column or collapse)")
+    p = command_parser(sub, "plot", "snapshots of a run (the paper's Figure 1)",
+                       "Draw the disks as circles at their true radii, with the "
+                       "floor, at chosen times, one panel each. The format follows "
+                       "the output suffix (.png, .pdf, .svg).",
+                       PLOT_EXAMPLES)
+    add_run_file(p)
     p.add_argument("-o", "--output", metavar="FILE",
                    help="figure file (default: <run stem>_snapshots.png beside the run)")
     p.add_argument("--times", type=_times, metavar="T,T,...",
                    help="times t* of the panels (default: four spread over the run)")
-    p.add_argument("--color", choices=("stripe", "speed", "rotation"), default="stripe",
-                   help="colour the disks by tracer stripe (default), speed |v| or angular velocity")
+    add_color(p)
     p.add_argument("--dpi", type=int, default=150, help="resolution of raster output (default 150)")
     p.set_defaults(func=_plot)

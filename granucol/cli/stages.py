@@ -1,9 +1,7 @@
 """granucol prepare | collapse: the two stages (pipeline/stages.py)."""
 from __future__ import annotations
 
-import argparse
-
-from granucol.cli.common import add_verbosity
+from granucol.cli.common import add_verbosity, command_parser
 
 
 PREPARE_EXAMPLES = """examples:
@@ -46,8 +44,7 @@ def _collapse(args):
 
 def _add_stage_parser(sub, name, func, help, description, epilog, replaces):
     """The parser of a stage command (prepare, collapse): config, --overwrite | --resume, verbosity."""
-    p = sub.add_parser(name, help=help, description=description, epilog=epilog,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, name, help, description, epilog)
     p.add_argument("config", help="TOML config file")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--overwrite", action="store_true",

@@ -1,10 +1,10 @@
 """granucol sweep: many columns from one sweep file (study/sweep.py)."""
 from __future__ import annotations
 
-import argparse
 import sys
 
 from granucol import __version__
+from granucol.cli.common import command_parser
 
 
 SWEEP_EXAMPLES = """examples:
@@ -46,12 +46,12 @@ def _sweep(args):
 
 
 def register(sub):
-    p = sub.add_parser("sweep", help="run many columns (axes over a, N, friction, seed, ...)",
-                       description="Run every member of a sweep file (a base config and axes to "
-                                   "vary), locally or on a Dask cluster, resumably; then write "
-                                   "results.csv/.json, the fits of a_crit and the exponent, and "
-                                   "Figures 3 and 4. Exit 1 when a member failed.",
-                       epilog=SWEEP_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, "sweep", "run many columns (axes over a, N, friction, seed, ...)",
+                       "Run every member of a sweep file (a base config and axes to "
+                       "vary), locally or on a Dask cluster, resumably; then write "
+                       "results.csv/.json, the fits of a_crit and the exponent, and "
+                       "Figures 3 and 4. Exit 1 when a member failed.",
+                       SWEEP_EXAMPLES)
     p.add_argument("sweep", help="sweep file (TOML)")
     p.add_argument("--quick", action="store_true", help="the sweep file's [quick] variant (small N)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786)")
