@@ -94,6 +94,7 @@ class Run:
         self.times = self._file.frame_times()
         self.floor_top = self._file.floor_top
 
+    # the context manager of the RunFile it wraps, written as RunFile's own
     def __enter__(self):
         return self
 

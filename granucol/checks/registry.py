@@ -18,6 +18,7 @@ class Case:
     what: str       # one line for --help
 
 
+# a table, one row per case: its rows are alike by design
 CASES = (
     Case("elastic", "1", "elastic impact (eps = 1), disk-disk and disk-floor"),
     Case("restitution", "2", "restitution sweep: eps 0.1 ... 1 x impact speeds 0.05, 0.5, 5"),

@@ -106,6 +106,7 @@ def _packing(v):
     return None if v in PACKINGS else f"must be one of {', '.join(map(repr, PACKINGS))}"
 
 
+# one frozen dataclass per table, one _key per config key: a schema, alike by design
 @dataclass(frozen=True)
 class Material:
     diameter: float = _key(3.5e-4, "m", "mean disk diameter d (sets SI scales only; results are in units of d)", _positive)

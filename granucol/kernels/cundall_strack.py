@@ -38,6 +38,7 @@ def parameters(p) -> tuple:
     return (p.kappa_tangential, 1.0 / p.kappa_tangential)
 
 
+# the shape of every law's make (kernels/model.py); each law stays one module of its own
 def make(P):
     """Kernel functions (load, force, stored) with the parameters at prm[P:]."""
     K_TAN, INV_K = P, P + 1

@@ -57,6 +57,7 @@ def restitution(m_eff: float, p) -> float:
     return math.exp(-0.5 * p.damping_normal * collision_time(m_eff, p))
 
 
+# the shape of every law's make (kernels/model.py); each law stays one module of its own
 def make(P):
     K_N, GAMMA_N = P, P + 1
 

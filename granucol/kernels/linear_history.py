@@ -32,6 +32,7 @@ def parameters(p) -> tuple:
     return (p.kappa_tangential, 1.0 / p.kappa_tangential, p.damping_tangential)
 
 
+# the shape of every law's make (kernels/model.py); each law stays one module of its own
 def make(P):
     # The same shape as cundall_strack.make (and hooke's normal dashpot) by design: every law
     # module exposes the same make(P) -> kernel functions, so the laws read alike.

@@ -40,6 +40,7 @@ def parameters(p) -> tuple:
     return (p.rolling_friction, p.wall_rolling_friction, p.kappa_tangential)
 
 
+# the shape of every law's make (kernels/model.py); each law stays one module of its own
 def make(P):
     """Kernel functions (load, torque, stored) with the parameters at prm[P:]."""
     MU_ROLL, MU_ROLL_WALL, K_ROLL = P, P + 1, P + 2
