@@ -3,14 +3,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
+from granucol.cli.common import command_parser
 from granucol.errors import GranucolError
 
 
 def _verify(args):
     from granucol.checks import verify
+    progress = None if args.quiet or args.json else _case_done
     try:
-        checks, data = verify.run_all(args.case or None)
+        checks, data = verify.run_all(args.case or None, progress=progress)
     except ValueError as exc:
         raise GranucolError(str(exc)) from None
     passed = all(c.passed for c in checks)
@@ -26,6 +29,15 @@ def _verify(args):
         for p in figures:
             print(f"figure: {p}")
     return 0 if passed else 1
+
+
+def _case_done(name, checks, seconds):
+    """One line on stderr as a case finishes: its number and name, checks passed, seconds."""
+    from granucol.checks import registry
+    n_pass = sum(c.passed for c in checks)
+    width = max(len(n) for n in registry.NAMES)
+    print(f"[verify] {registry.BY_NAME[name].number:>3s} {name:{width}s} {n_pass:3d} of {len(checks):3d} "
+          f"checks passed {seconds:7.1f} s", file=sys.stderr, flush=True)
 
 
 def _int_list(text: str) -> list[int]:
@@ -86,25 +98,27 @@ def _bench(args):
 
 
 def register(sub):
-    p = sub.add_parser("verify", help="run the verification cases against analytic results",
-                       description="Impacts, rolling, an elastic gas, resting stacks and a disk "
-                                   "resting on two fixed disks through "
-                                   "the same kernels and driver as a collapse, each compared "
-                                   "with its analytic result. Exit 0 when all pass, 1 otherwise.")
-    p.add_argument("--json", action="store_true", help="print one JSON document")
+    from granucol.checks import registry   # plain data: --help stays instant
+    p = command_parser(sub, "verify", "run the verification cases against analytic results",
+                       "Impacts, rolling, an elastic gas, resting stacks, the hooke "
+                       "law, rolling resistance and a disk resting on two fixed disks "
+                       "through the same kernels and driver as a collapse, each "
+                       "compared with its analytic result. A line on stderr as each "
+                       "case finishes, then the table. Exit 0 when all pass, 1 otherwise.",
+                       registry.help_text())
+    p.add_argument("--json", action="store_true", help="print one JSON document (no per-case lines)")
     p.add_argument("--plot", metavar="DIR", help="write the figures of cases 2, 4 and 7 into DIR")
     p.add_argument("--case", action="append", metavar="NAME",
-                   help="run only this case (repeatable): elastic, restitution, repeated, unequal, "
-                        "oblique, spin, rolling, gas, resting, hooke, two_supports")
+                   help="run only this case (repeatable; one of the names below, '_' read as '-')")
+    p.add_argument("--quiet", action="store_true", help="no per-case lines")
     p.set_defaults(func=_verify)
 
-    p = sub.add_parser("bench", help="throughput of the collapse kernels",
-                       description="Particle-steps per second of the collapse kernels on a "
-                                   "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
-                                   "removed), after a warm-up that excludes compilation; kernel "
-                                   "shares, rebuilds, memory and start-up time.",
-                       epilog="example: granucol bench --n 5000 --threads 1,2 --json",
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, "bench", "throughput of the collapse kernels",
+                       "Particle-steps per second of the collapse kernels on a "
+                       "settled column (a ~ 3, kL* = 7e5, dt = t_c/50, walls "
+                       "removed), after a warm-up that excludes compilation; kernel "
+                       "shares, rebuilds, memory and start-up time.",
+                       "example: granucol bench --n 5000 --threads 1,2 --json")
     p.add_argument("--n", type=_int_list, metavar="N[,N...]",
                    help="column sizes (default 1000,5000,20000)")
     p.add_argument("--large", action="store_true", help="also N = 100000")

@@ -1,8 +1,7 @@
 """granucol compare: are two run files the same run?"""
 from __future__ import annotations
 
-import argparse
-
+from granucol.cli.common import command_parser
 from granucol.errors import GranucolError
 
 COMPARE_EXAMPLES = """examples:
@@ -39,10 +38,9 @@ def _compare(args):
 
 
 def register(sub):
-    p = sub.add_parser("compare", help="are two run files the same run?",
-                       description="Compare two run files dataset by dataset (byte for byte) and "
-                                   "attribute by attribute; say where they first differ.",
-                       epilog=COMPARE_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(sub, "compare", "are two run files the same run?",
+                       "Compare two run files dataset by dataset (byte for byte) and attribute by "
+                       "attribute; say where they first differ.", COMPARE_EXAMPLES)
     p.add_argument("a", help="run file")
     p.add_argument("b", help="run file")
     p.add_argument("--all", action="store_true", help="also compare the log and the wall-clock times")
