@@ -58,14 +58,26 @@ def test_energy_from_nowhere_and_non_finite_numbers():
         sim.rebuild()
 
 
-def test_soft_contacts_stop_the_run_and_keep_the_checkpoint(tmp_path, capsys):
+def test_soft_contacts_stop_the_run_and_keep_the_checkpoint(tiny_run, tmp_path, capsys):
+    """A settled column collapsed with contacts too soft for its weight overlaps past 0.2 of
+    the radius while it runs (its preparation at that stiffness is refused up front: below)."""
     cfg = tmp_path / "tiny.toml"
-    cfg.write_text(survival_toml("checkpoint_interval = 0.25\n").replace("stiffness = 1.0e5", "stiffness = 40.0"))
-    assert main(["prepare", str(cfg), "--quiet"]) == 1
+    cfg.write_text(survival_toml("checkpoint_interval = 0.05\n").replace("stiffness = 1.0e5", "stiffness = 40.0")
+                   .replace("[column]", f"[column]\npacking = \"file\"\npacking_file = \"{tiny_run / 'tiny_prepared.h5'}\""))
+    assert main(["collapse", str(cfg), "--quiet"]) == 1
     err = capsys.readouterr().err
     assert "overlap by" in err and "contact.stiffness (now 40)" in err and "the last good checkpoint" in err
     assert "warning: contact.stiffness = 40 is below" in err   # outside the accuracy range
     assert len([line for line in err.splitlines() if "warning:" not in line]) == 1
-    assert not (tmp_path / "tiny_prepared.h5").exists()
-    with RunFile(tmp_path / "tiny_prepared.h5.checkpoint", checkpoint=True) as f:
+    assert not (tmp_path / "tiny.h5").exists()
+    with RunFile(tmp_path / "tiny.h5.checkpoint", checkpoint=True) as f:
         assert f.checkpoint_attrs["time"] > 0
+
+
+def test_a_column_too_heavy_for_its_contacts_is_not_prepared(tmp_path, capsys):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(survival_toml("").replace("stiffness = 1.0e5", "stiffness = 40.0"))
+    assert main(["prepare", str(cfg), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "prepare.placement_pitch = 1.15: " in err and "raise contact.stiffness (now 40)" in err
+    assert not list(tmp_path.glob("tiny*.h5*"))

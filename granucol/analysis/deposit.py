@@ -418,7 +418,7 @@ def format_report(rep: dict) -> str:
     ]
     if rep.get("timing"):
         from granucol.core.timing import summary_line
-        rows.append(("wall time (granucol info: all of it)", summary_line(rep["timing"])))
+        rows.append(("wall time (granucol info --timing: every part)", summary_line(rep["timing"])))
     if rep.get("packing_file"):
         rows.insert(1, ("packing", rep["packing_file"]))
     if rep.get("floor", "flat") != "flat":
@@ -478,9 +478,8 @@ def run_summary(run) -> str:
     ]
     timing = run.timing()
     if timing:
-        from granucol.core.timing import format_breakdown
-        lines = format_breakdown(timing)
-        rows.append(("time", lines[0][len("time: "):] + "\n" + "\n".join(lines[1:])))
+        from granucol.core.timing import summary_line
+        rows.append(("time", f"{summary_line(timing)} (granucol info --timing: every part)"))
     if prm.get("floor_kind", "flat") != "flat":
         rows.insert(3, ("floor", f"glued: {prm.get('n_glued')} fixed disks, d_g = {prm.get('glued_diameter'):g} d, "
                                  f"pitch {prm.get('glued_spacing'):g} d; heights from its top y = {floor_top(prm):g} d"))

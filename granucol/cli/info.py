@@ -8,6 +8,7 @@ INFO_EXAMPLES = """examples:
   granucol info configs/quick.h5
   granucol info configs/quick_prepared.h5 --parameters
   granucol info configs/quick.h5 --log
+  granucol info configs/quick.h5 --timing          where the run's wall time went
 """
 
 
@@ -20,6 +21,10 @@ def _info(args):
             print("parameters:")
             for k, v in sorted(run.parameters.items()):
                 print(f"  {k} = {v}")
+        if args.timing:
+            from granucol.core.timing import format_breakdown
+            timing = run.timing()
+            print("\n".join(format_breakdown(timing)) if timing else "time: not recorded (an older file)")
         if args.log:
             lines = run.log()
             print("log:" if lines else "log: (none stored)")
@@ -37,4 +42,6 @@ def register(sub):
     add_run_file(p)
     p.add_argument("--parameters", action="store_true", help="also every stored parameter")
     p.add_argument("--log", action="store_true", help="also the stored log of the run")
+    p.add_argument("--timing", action="store_true",
+                   help="also where the run's wall time went, part by part (core/timing.py)")
     p.set_defaults(func=_info)

@@ -208,7 +208,7 @@ class Run:
     dt_fraction: float = _key(0.1, "-", "time step / binary collision time of the stiffest pair (smallest disk on a wall); default: the publication row of README 'Speed and accuracy'", _dt_fraction)
     max_time: float = _key(300.0, "t*", "longest collapse time; runs stop earlier at arrest", _positive)
     output_interval: float = _key(1.0, "t*", "trajectory and energy frame interval", _positive)
-    neighbor_skin: float = _key(0.3, "d", "Verlet skin of the neighbour list", _positive)
+    neighbor_skin: float = _key(0.5, "d", "Verlet skin of the neighbour list (no result depends on it; 0.5 d rebuilds the lists least often for their cost at dt = t_c/10)", _positive)
     arrest_kinetic_energy: float = _key(1e-5, "m g d", "deposit at rest when the mean kinetic energy per deposit disk is below this ...", _positive)
     arrest_extent_change: float = _key(0.05, "d", "... and its centre height and spread changed less than this over arrest_window", _positive)
     arrest_window: float = _key(2.0, "t*", "interval between arrest checks", _positive)

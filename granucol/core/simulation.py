@@ -181,7 +181,8 @@ class Simulation:
     The kernels work on copies of the per-disk arrays kept in *slot* order and layout: the
     State's [N, 2] arrays (VECTORS: pos, vel, force) are [2, N] blocks in the slots, whose rows
     the kernels take as their 1-D x and y arrays (kernels/step.py). At every
-    neighbour rebuild the disks are re-sorted by linked cell, so that neighbours are near in
+    REORDER_EVERY-th neighbour rebuild the disks are re-sorted by linked cell (between two
+    sorts no disk moves far: a few skins), so that neighbours are near in
     memory; ``ids[k]`` is the persistent id (index in the State) of slot k. Neighbour lists
     sum partners in id order and give each pair to its disk of smaller id, so the slot order
     never changes a result. Every public method reads the State into the slots first and
@@ -205,8 +206,10 @@ class Simulation:
     the kernels (kernels/step.py), compiled once per process; kernel_options are for
     measurements only (see kernels.step.kernels)."""
 
+    REORDER_EVERY = 8   # rebuilds between two sorts of the slots by cell (locality)
+
     def __init__(self, state: State, params: ModelParameters, kernel_options=None,
-                 lazy_floor: bool = True):
+                 lazy_floor: bool = True, reorder_every: int = REORDER_EVERY):
         self.state = state
         self.params = params
         self.model = model_of(params)
@@ -231,6 +234,8 @@ class Simulation:
             self.ids = np.concatenate([self.ids, state.n + self.active])
         self.disp2 = np.zeros(self.ids.size)
         self.rebuilds = 0
+        self.reorder_every = max(int(reorder_every), 1)
+        self._unsorted = True   # the slots are not sorted by cell (sorted at the next rebuild)
         self.timer = Timer()          # wall seconds per part of the work (core/timing.py)
         self._history_seconds = 0.0   # the history's share of the rebuild under way
         h_open, h_close = KICKS[params.integrator]
@@ -318,6 +323,7 @@ class Simulation:
             [wh, np.zeros((h, 3, new.size))], axis=2).reshape(h, -1))
         self.active = new
         self.ids = np.concatenate([np.arange(n, dtype=np.int64), n + new])
+        self._unsorted = True
         self.disp2 = np.zeros(self.ids.size)
         self._inverse_masses()
 
@@ -415,7 +421,9 @@ class Simulation:
         carried over. The lists are built for the positions ``built_at`` ([N, 2] by id: a
         resumed run's positions at its last rebuild; None: where the disks are)."""
         n = self.n_all
-        self._reorder()
+        if self.rebuilds % self.reorder_every == 0 or self._unsorted:
+            self._reorder()
+            self._unsorted = False
         d = self.slots
         at = d["pos"] if built_at is None else \
             np.concatenate([built_at, self._glued["pos"].T if self.n_glued else np.zeros((0, 2))])[self.ids].T
@@ -456,7 +464,7 @@ class Simulation:
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (disks flew beyond "
                          f"{MAX_DISTANCE:g} d)")
         t0 = self.timer.clock()
-        keys, rows = self._live_rows()       # by persistent ids, before the slots change
+        keys, rows = self._live_rows(by_key=False)   # by persistent ids, before the slots change
         self._history_seconds += self.timer.clock() - t0
         if self.n_glued:
             self._refresh_glued()
@@ -470,9 +478,13 @@ class Simulation:
         self._rebuild_now()
         self._push()
 
-    def _live_rows(self):
+    def _live_rows(self, by_key: bool = True):
+        """The live contacts as (keys [K], rows [K, H]), sorted by key (for files); in pair
+        order with ``by_key`` False (a rebuild's table does not need the order)."""
         pi, pj = self._lists[3:5]
         keys, rows = history.active_rows(pi, pj, self.ids, self.n_all, self._hist)
+        if not by_key:
+            return keys, rows
         order = np.argsort(keys, kind="stable")
         return keys[order], rows[order]
 

@@ -80,6 +80,8 @@ def breakdown(record: dict, wall_seconds: float, steps: int, n_particles: int, r
     out["particle_steps_per_second"] = steps * n_particles / wall_seconds if wall_seconds > 0 else 0.0
     out["particle_steps_per_second_in_steps"] = \
         steps * n_particles / seconds["steps"] if seconds["steps"] > 0 else 0.0
+    # the run's rate against its kernels' own: the steps' share of the wall time
+    out["kernel_rate_fraction"] = seconds["steps"] / wall_seconds if wall_seconds > 0 else 0.0
     return out
 
 
@@ -99,7 +101,8 @@ def format_breakdown(t: dict) -> list:
     width = max(len(SECTIONS.get(n, "other (between calls)")) for n in names)
     lines = [f"time: {t['wall']:.1f} s wall, {t['steps_done']} steps, "
              f"{t['particle_steps_per_second']:.3g} particle-steps/s "
-             f"({t['particle_steps_per_second_in_steps']:.3g} within the steps)"]
+             f"({t['particle_steps_per_second_in_steps']:.3g} within the steps: the run at "
+             f"{t.get('kernel_rate_fraction', 0.0):.2f} of its kernels' rate)"]
     for n in names:
         what = SECTIONS.get(n, "other (between calls)")
         extra = f"  ({t['rebuilds']} rebuilds, {t['rebuild_ms']:.3g} ms each with the history)" \

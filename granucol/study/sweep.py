@@ -80,7 +80,8 @@ TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio
                  # where the collapse's wall time went (s; core/timing.py) and its rate
                  "timing_steps", "timing_rebuild", "timing_history", "timing_checks",
                  "timing_frames", "timing_checkpoints", "timing_other", "timing_rebuilds",
-                 "timing_particle_steps_per_second", "timing_particle_steps_per_second_in_steps"]
+                 "timing_particle_steps_per_second", "timing_particle_steps_per_second_in_steps",
+                 "timing_kernel_rate_fraction"]
 FLAT_TOP_TOLERANCE = 1.0   # d: (classic) the centre kept its height when H0 - H_f is below this
 FLAT_TOP_FRACTION = 0.1    # (surface) the centre kept its height when it lost less than this of H0
 FEW_ASPECT_RATIOS = 6      # a fit of a_crit, b (and c) from fewer distinct a gets a caveat
