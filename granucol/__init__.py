@@ -24,20 +24,34 @@ def __getattr__(name):
     raise AttributeError(f"module 'granucol' has no attribute {name!r}")
 
 
+# What numba compiles: the kernels package, which imports nothing else of granucol (every
+# @njit function and everything it inlines lives there). Keep this in step with
+# `grep -rln "njit\|numba" granucol/` when a kernel moves.
+_KERNEL_PACKAGES = ("kernels",)
+
+
+def _kernel_sources_digest(root: Path) -> str:
+    """sha1 of the kernels' sources (names and bytes) under the package folder ``root``; the
+    other modules (the command line, help strings, io, docs) do not change the compiled code."""
+    digest = hashlib.sha1()
+    for pkg in _KERNEL_PACKAGES:
+        for p in sorted((root / pkg).rglob("*.py")):
+            digest.update(str(p.relative_to(root)).encode())
+            digest.update(p.read_bytes())
+    return digest.hexdigest()
+
+
 def _numba_cache_dir() -> str:
-    """A numba cache folder keyed by a hash of this package's sources.
+    """A numba cache folder keyed by a hash of the kernels' sources.
 
     Numba's own cache does not notice when a function it inlined from another file changes,
-    so stale machine code could survive an upgrade or an edit; a new folder per source
-    version avoids that. NUMBA_CACHE_DIR set by the user wins.
+    so stale machine code could survive an upgrade or an edit; a new folder per version of the
+    kernels avoids that, and an edit elsewhere in the package keeps the compiled kernels.
+    NUMBA_CACHE_DIR set by the user wins.
     """
-    here = Path(__file__).parent
-    digest = hashlib.sha1()
-    for p in sorted(here.rglob("*.py")):
-        digest.update(str(p.relative_to(here)).encode())
-        digest.update(p.read_bytes())
+    digest = _kernel_sources_digest(Path(__file__).parent)
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    return str(base / "granucol" / "numba" / f"{__version__}-{digest.hexdigest()[:12]}")
+    return str(base / "granucol" / "numba" / f"{__version__}-{digest[:12]}")
 
 
 def _preload_tbb():

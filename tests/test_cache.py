@@ -1,9 +1,17 @@
-"""The numba cache folder is keyed by the sources, also when numba was imported first."""
+"""The numba cache folder is keyed by the kernels' sources (only what numba compiles), also
+when numba was imported first."""
 import os
+import re
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+
+import granucol
+
+PACKAGE = Path(granucol.__file__).parent
 
 SNIPPET = """
 import numba
@@ -20,6 +28,41 @@ def test_numba_imported_before_granucol_still_uses_the_source_keyed_cache(tmp_pa
                          text=True, check=True, timeout=300)
     path = out.stdout.strip().splitlines()[-1]
     assert path.startswith(str(tmp_path / "granucol" / "numba" / "0.1.0-")), path
+    digest = granucol._kernel_sources_digest(PACKAGE)[:12]
+    assert Path(path).relative_to(tmp_path / "granucol" / "numba").parts[0] == f"0.1.0-{digest}"
+
+
+def test_cache_key_follows_the_kernels_only(tmp_path):
+    """Editing the command line (a help string) or the io keeps the key, so the compiled
+    kernels are kept; editing a kernel (or adding one) changes it."""
+    tree = tmp_path / "granucol"
+    shutil.copytree(PACKAGE, tree, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    key = granucol._kernel_sources_digest(tree)
+    assert key == granucol._kernel_sources_digest(PACKAGE)
+    for name in ("cli/__init__.py", "io/runfile.py", "__init__.py"):
+        with open(tree / name, "a") as fh:
+            fh.write("\n# an edit outside the kernels\n")
+    assert granucol._kernel_sources_digest(tree) == key
+    step = tree / "kernels" / "step.py"
+    step.write_text(step.read_text() + "\n# an edit of a kernel\n")
+    edited = granucol._kernel_sources_digest(tree)
+    assert edited != key
+    (tree / "kernels" / "new_law.py").write_text("X = 1\n")
+    assert granucol._kernel_sources_digest(tree) not in (key, edited)
+
+
+COMPILED = re.compile(r"^\s*(@\s*(numba\.)?(njit|jit|vectorize|guvectorize|cfunc|stencil)\b"
+                      r"|.*\b(numba\.)?(njit|jit|cfunc)\s*\()", re.M)
+
+
+def test_every_compiled_function_is_in_the_key():
+    """numba compiles code only in the modules the key hashes: a kernel placed elsewhere
+    would keep stale machine code after an edit."""
+    compiled = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
+                if COMPILED.search(p.read_text())}
+    assert "kernels/step.py" in compiled and "kernels/hooke.py" in compiled   # the pattern finds them
+    outside = sorted(p for p in compiled if p.split("/")[0] not in granucol._KERNEL_PACKAGES)
+    assert not outside, f"numba-compiled code outside {granucol._KERNEL_PACKAGES}: {outside}"
 
 
 TWO_MODELS = """
