@@ -1,11 +1,18 @@
 """The paper's model is unchanged bit for bit by the options added after it (issue 14).
 
-A column is prepared and collapsed twice, in subprocesses: by the code of BASELINE (the last
-commit before rolling resistance and the glued floor, taken from git into a cache folder) and
-by this checkout, with the new options spelled out at their off values. Every dataset the old
-code writes (frames, energy series, the final state, the contact history) must hash the same.
-Without git history (a source archive) the hashes recorded on the development machine are
-used instead (tests/data/baseline_hashes.json; exact on x86-64 with the same numpy/numba).
+A column is prepared and collapsed by this checkout with the new options spelled out at their
+off values; every dataset the old code writes (frames, energy series, the final state, the
+contact history) must hash the same as the old code's.
+
+Slow tier (CI runs it after the quick tier): the old code itself, BASELINE (the last commit
+before rolling resistance and the glued floor, taken from git into a cache folder, compiled
+there), and this checkout both run in subprocesses. Without git history (a source archive) the
+hashes recorded on the development machine are used instead (tests/data/baseline_hashes.json;
+exact on x86-64 with the same numpy/numba).
+
+Quick tier: this checkout in process (the session's compiled kernels) against those recorded
+hashes, where numpy, numba and llvmlite are the versions they were checked with (RECORDED_WITH);
+with other versions it compares with the old code's run as the slow test does.
 """
 import hashlib
 import json
@@ -18,6 +25,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+
+from granucol.cli import main
 
 REPO = Path(__file__).resolve().parent.parent
 BASELINE = "dd2f1c8"     # the code before issue 14 (rolling resistance, glued floor)
@@ -55,6 +64,9 @@ CASES["hooke"] = CASES["walton_braun"].replace("{contact}", 'normal = "hooke"\n{
 NEW_KEYS = {"material": "", "contact": "rolling_friction = 0.0\n",
             "floor": "[floor]\nkind = \"flat\"\n"}
 OLD_KEYS = {"material": "", "contact": "", "floor": ""}
+# the versions with which the recorded hashes were checked against BASELINE's live run (all 47
+# datasets of each case equal, 2026-12-21); the quick test trusts them only with these
+RECORDED_WITH = {"numpy": "2.4.6", "numba": "0.68.1", "llvmlite": "0.50.0", "machine": "x86_64"}
 
 
 def run_hashes(case: str, package_root: Path, keys: dict, work: Path) -> dict:
@@ -70,8 +82,13 @@ def run_hashes(case: str, package_root: Path, keys: dict, work: Path) -> dict:
     out = subprocess.run([sys.executable, "-m", "granucol.cli", "collapse", "case.toml", "-q"],
                          cwd=work, env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr
+    return file_hashes(work / "run.h5")
+
+
+def file_hashes(path: Path) -> dict:
+    """{dataset: sha256} of every dataset of a run file but the log and the config text."""
     hashes = {}
-    with h5py.File(work / "run.h5", "r") as f:
+    with h5py.File(path, "r") as f:
         def visit(name, obj):
             if isinstance(obj, h5py.Dataset) and name not in ("granucol/log", "parameters/config"):
                 hashes[name] = hashlib.sha256(np.ascontiguousarray(obj[()]).tobytes()).hexdigest()
@@ -94,14 +111,48 @@ def baseline_tree() -> Path | None:
     return dest
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
-def test_off_options_leave_the_paper_model_bit_for_bit(case, tmp_path):
-    new = run_hashes(case, REPO, NEW_KEYS, tmp_path / "new")
+def old_hashes(case: str, work: Path) -> dict:
+    """The old code's hashes: its live run (from git), else the recorded ones."""
     tree = baseline_tree()
     if tree is not None:
-        old = run_hashes(case, tree, OLD_KEYS, tmp_path / "old")
-    else:
-        old = json.loads(STORED.read_text())[case]
+        return run_hashes(case, tree, OLD_KEYS, work)
+    return json.loads(STORED.read_text())[case]
+
+
+def recorded_versions_here() -> bool:
+    import platform
+
+    import llvmlite
+    import numba
+    here = {"numpy": np.__version__, "numba": numba.__version__,
+            "llvmlite": llvmlite.__version__, "machine": platform.machine()}
+    return here == RECORDED_WITH
+
+
+def _assert_same(old: dict, new: dict):
     assert len(old) > 30                      # frames, energies, the final state, history
     changed = sorted(k for k in old if new.get(k) != old[k])
     assert not changed, f"datasets differ from the code before issue 14: {changed}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_off_options_leave_the_paper_model_bit_for_bit(case, tmp_path):
+    new = run_hashes(case, REPO, NEW_KEYS, tmp_path / "new")
+    _assert_same(old_hashes(case, tmp_path / "old"), new)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_off_options_give_the_recorded_bits_of_the_paper_model(case, tmp_path):
+    """The quick form: this checkout in process (as many threads as numba has; the bits do
+    not depend on it), against the recorded hashes of the old code's run."""
+    work = tmp_path / "new"
+    work.mkdir()
+    (work / "case.toml").write_text(CASES[case].format(**NEW_KEYS))
+    assert main(["collapse", str(work / "case.toml"), "-q"]) == 0
+    new = file_hashes(work / "run.h5")
+    if recorded_versions_here():
+        old = json.loads(STORED.read_text())[case]
+    else:   # the recorded bits may not hold with other versions: run the old code
+        old = old_hashes(case, tmp_path / "old")
+    _assert_same(old, new)
