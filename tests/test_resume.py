@@ -57,34 +57,68 @@ def test_checkpoints_do_not_change_the_run(reference, tmp_path):
         assert_same_run(reference[0] / name, d / name, ignore=("parameters/config", "@config_sha256"))
 
 
+# Each chain of attempts: (checkpoints to wait for before each kill); 0 kills at a random
+# moment of the start (imports, the packing, the first steps). The kill points are counted in
+# checkpoints, not in wall seconds, so that a loaded machine does not bunch them.
+KILL_PLAN = ((0, 2), (3, 4))
+
+
 def test_sigkill_at_random_moments_then_resume_is_bit_identical(reference, tmp_path):
-    """Chains of runs: each attempt is SIGKILLed after a random delay (up to the reference
-    run's wall time) or finishes; a finished chain is compared with the reference. Chains
-    go on until six kills have happened at four or more distinct points (more chains when a
-    loaded machine bunches the kills)."""
+    """Chains of runs: each attempt is SIGKILLed at a random moment after the number of new
+    checkpoints its plan says (in the preparation, across its end, in the collapse), then the
+    chain is resumed to the end and compared with the reference."""
     rng = np.random.default_rng(7)
-    wall = reference[1]
     seen = set()     # (checkpoint, step) each kill left behind
-    kills = chains = 0
-    while kills < 6 or len(seen) < 4:
-        chains += 1
-        assert chains <= 14, f"{kills} kills at only {len(seen)} distinct points"
-        d = _fresh(tmp_path / f"chain{chains}")
-        while True:
+    kills = 0
+    for chain, plan in enumerate(KILL_PLAN):
+        d = _fresh(tmp_path / f"chain{chain}")
+        for wait_for in plan:
             p = cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
-            try:
-                p.wait(timeout=wall * rng.uniform(0.2, 1.0))
-            except Exception:  # noqa: BLE001 - still running: kill it
-                p.send_signal(signal.SIGKILL)
-                p.communicate()
+            if _kill_after_checkpoints(p, d, wait_for, rng):
                 kills += 1
-                seen.add(tuple((ck.name, _step(ck)) for ck in d.glob("*.checkpoint")))
-                continue
+                seen.add(tuple((ck.name, _step(ck)) for ck in sorted(d.glob("*.checkpoint"))))
+        _finish_and_compare(d, reference)
+    assert kills == sum(len(plan) for plan in KILL_PLAN)
+    assert len(seen) >= kills - 1   # the kills came at different points of the run
+
+
+def _checkpoints(d):
+    """The checkpoint files now in d, each write a new (name, inode, mtime)."""
+    out = set()
+    for ck in d.glob("*.checkpoint"):
+        try:
+            st = ck.stat()
+        except FileNotFoundError:   # replaced or removed meanwhile
+            continue
+        out.add((ck.name, st.st_ino, st.st_mtime_ns))
+    return out
+
+
+def _kill_after_checkpoints(p, d, n, rng, timeout=300):
+    """SIGKILL ``p`` a random part of a checkpoint interval after it wrote ``n`` new
+    checkpoints (n = 0: 0.1-1 s after its start); False if it finished first."""
+    t0 = last = time.perf_counter()
+    before, new, gap = _checkpoints(d), set(), 0.1
+    while len(new) < n:
+        if p.poll() is not None:
             _, err = p.communicate()
             assert p.returncode == 0, err
-            break
-        _finish_and_compare(d, reference)
-    assert len(seen) >= 4        # the kills came at different points of the run
+            return False
+        assert time.perf_counter() - t0 < timeout, f"{len(new)} of {n} checkpoints written"
+        fresh = _checkpoints(d) - before - new
+        if fresh:
+            now = time.perf_counter()
+            gap, last = now - last, now
+            new |= fresh
+        time.sleep(0.005)
+    time.sleep(rng.uniform(0.1, 1.0) if n == 0 else rng.uniform(0.0, 0.5) * gap)
+    if p.poll() is not None:
+        _, err = p.communicate()
+        assert p.returncode == 0, err
+        return False
+    p.send_signal(signal.SIGKILL)
+    p.communicate()
+    return True
 
 
 def _step(ck):
