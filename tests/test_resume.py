@@ -57,10 +57,11 @@ def test_checkpoints_do_not_change_the_run(reference, tmp_path):
         assert_same_run(reference[0] / name, d / name, ignore=("parameters/config", "@config_sha256"))
 
 
-# Each chain of attempts: (checkpoints to wait for before each kill); 0 kills at a random
-# moment of the start (imports, the packing, the first steps). The kill points are counted in
-# checkpoints, not in wall seconds, so that a loaded machine does not bunch them.
-KILL_PLAN = ((0, 2), (3, 4))
+# One chain of attempts: the checkpoints each attempt writes before it is killed (0: a random
+# moment of its start: imports, the packing, the first steps), so that the kills fall in the
+# preparation, about its end and in the collapse. Counted in checkpoints, not in wall seconds,
+# so that a loaded machine does not bunch them.
+KILL_PLAN = ((0, 2, 3, 4),)
 
 
 def test_sigkill_at_random_moments_then_resume_is_bit_identical(reference, tmp_path):
