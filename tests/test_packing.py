@@ -185,27 +185,21 @@ def _shared_sweep(d: Path, tiny_run) -> Path:
                                  .replace("arrest_window = 1.0\n", "arrest_window = 1.0\ncheckpoint_interval = 1.0\n"))
     p = d / "sw.toml"
     p.write_text('[sweep]\nname = "shared"\nbase = "base.toml"\noutput = "out"\npacking = "base_prepared.h5"\n'
-                 '[axes]\n"material.friction" = [0.3, 0.5, 0.8]\n')
+                 '[axes]\n"material.friction" = [0.3, 0.5]\n')
     return p
 
 
-def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run):
+# what differs between a sweep member and the collapse of the same packing at the same physics
+# (packed): the config text (names, the checkpoint interval) and the packing file's path
+NOT_PHYSICS = ("parameters/config", "@config_sha256", "@parameters/packing_file")
+
+
+def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run, packed):
+    """The sweep is killed while its first member runs (it has written a checkpoint), then the
+    same command finishes it: each member, resumed or not, is bit for bit the collapse of the
+    same packing at the same physics (packed: mu03.h5, same.h5), nothing is prepared again,
+    and the table and run files name the shared packing."""
     p = _shared_sweep(tmp_path, tiny_run)
-    # reference: the whole sweep at once, in process
-    status, err = _cli(["sweep", str(p), "--workers", "2", "--output", str(tmp_path / "ref"), "--no-figures"])
-    assert status == 0, err
-    ref = json.loads((tmp_path / "ref" / "results.json").read_text())
-    assert ref["finished"] == 3 and sorted(r["friction"] for r in ref["rows"]) == [0.3, 0.5, 0.8]
-    members = tmp_path / "ref" / "members"
-    assert not list(members.glob("*_prepared.h5"))   # nothing prepared again
-    sha = file_sha256(tmp_path / "base_prepared.h5")
-    for row in ref["rows"]:
-        with RunFile(members / f"{row['name']}.h5") as run:
-            prm = run.parameters
-        assert prm["packing_sha256"] == sha and Path(prm["packing_file"]) == tmp_path / "base_prepared.h5"
-        assert prm["packing_keys_differ"] == ("" if row["friction"] == 0.5 else "material.friction")
-    assert any(w.startswith("mu") and "loose" in w for w in ref["warnings"])   # members' warnings
-    # killed while the first member runs (it has written a checkpoint), then the same command
     out = tmp_path / "out" / "members"
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "granucol.cli", "sweep", str(p), "--workers", "1", "--no-figures"]
@@ -215,25 +209,35 @@ def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run):
         time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert len(list(out.glob("*.json"))) < 3
+    assert len(list(out.glob("*.json"))) < 2
     r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "out" / "results.json").read_text())
-    assert doc["finished"] == 3
-    for row in doc["rows"]:   # resumed or not, each member is the run it was in the reference
-        a, b = contents(out / f"{row['name']}.h5"), contents(members / f"{row['name']}.h5")
+    assert doc["finished"] == 2 and sorted(row["friction"] for row in doc["rows"]) == [0.3, 0.5]
+    assert not list(out.glob("*_prepared.h5"))   # nothing prepared again
+    sha = file_sha256(tmp_path / "base_prepared.h5")
+    for row in doc["rows"]:
+        with RunFile(out / f"{row['name']}.h5") as run:
+            prm = run.parameters
+        assert prm["packing_sha256"] == sha and Path(prm["packing_file"]) == tmp_path / "base_prepared.h5"
+        assert prm["packing_keys_differ"] == ("" if row["friction"] == 0.5 else "material.friction")
+        a = contents(out / f"{row['name']}.h5")
+        b = contents(packed / ("same.h5" if row["friction"] == 0.5 else "mu03.h5"))
+        for k in NOT_PHYSICS:
+            a.pop(k), b.pop(k)
         assert sorted(a) == sorted(b)
         assert all(np.array_equal(a[k], b[k], equal_nan=np.asarray(a[k]).dtype.kind == "f") for k in a), row["name"]
+    assert any(w.startswith("mu") and "loose" in w for w in doc["warnings"])   # members' warnings
     assert "shared" in r.stdout and "mu = 0.3" in r.stdout
 
 
 def test_sweep_packing_refuses_packing_axes_and_missing_files(tmp_path, tiny_run):
     p = _shared_sweep(tmp_path, tiny_run)
     text = p.read_text()
-    p.write_text(text.replace('"material.friction" = [0.3, 0.5, 0.8]', '"column.aspect_ratio" = [1.0, 2.0]'))
+    p.write_text(text.replace('"material.friction" = [0.3, 0.5]', '"column.aspect_ratio" = [1.0, 2.0]'))
     status, err = _cli(["sweep", str(p)])
     assert status == 2 and err.count("\n") == 1 and "sw.toml, line 7" in err and "changes the packing" in err
-    p.write_text(text.replace('"material.friction" = [0.3, 0.5, 0.8]', '"floor.kind" = ["flat", "glued"]'))
+    p.write_text(text.replace('"material.friction" = [0.3, 0.5]', '"floor.kind" = ["flat", "glued"]'))
     status, err = _cli(["sweep", str(p)])   # a packing keeps the floor it settled on
     assert status == 2 and err.count("\n") == 1 and '"floor.kind" changes the packing' in err
     p.write_text(text.replace('packing = "base_prepared.h5"', 'packing = "nope.h5"'))
