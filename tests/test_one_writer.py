@@ -5,9 +5,12 @@ waits for its first run, and a finished file is checked before success is report
 finished file must open whole (RunFile reads all of it and checks every checksum)."""
 import json
 import os
+import queue
+import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -19,9 +22,11 @@ from granucol.io.runfile import RunFile, RunWriter
 from runhelp import cli, run_cli, survival_toml
 from test_sweep import write_sweep
 
-# the survival config (120 disks, a checkpoint every 2 t*); a first run is paused with SIGSTOP
-# while the second tries, so that it is certainly still running
-TOML = survival_toml()
+# the survival config (120 disks, a checkpoint every 2 t*), its collapse stopped at 12 t* (before
+# arrest: one writer does not need a deposit); a first run is paused with SIGSTOP while the
+# second tries, so that it is certainly still running
+TOML = survival_toml().replace("max_time = 60.0\noutput_interval", "max_time = 12.0\noutput_interval")
+assert TOML != survival_toml()
 
 
 def _wait_for_lock(path, proc, timeout=240):
@@ -49,13 +54,22 @@ def _assert_whole(path):
         assert run.attrs["complete"]
 
 
-@pytest.fixture
-def prepared(tmp_path_factory):
-    """A folder with tiny.toml and its prepared column (copied per test)."""
+@pytest.fixture(scope="module")
+def prepared_once(tmp_path_factory):
+    """tiny.toml and its prepared column, prepared once in process."""
+    from granucol.cli import main
     d = tmp_path_factory.mktemp("prepared")
     (d / "tiny.toml").write_text(TOML)
-    rc, _, err = run_cli(["prepare", "tiny.toml", "--quiet"], d)
-    assert rc == 0, err
+    assert main(["prepare", str(d / "tiny.toml"), "--quiet"]) == 0
+    assert sorted(x.name for x in d.iterdir()) == ["tiny.toml", "tiny_prepared.h5"]
+    return d
+
+
+@pytest.fixture
+def prepared(prepared_once, tmp_path):
+    """A folder with tiny.toml and its prepared column (a copy per test)."""
+    d = tmp_path / "prepared"
+    shutil.copytree(prepared_once, d)
     return d
 
 
@@ -172,12 +186,12 @@ def test_damaged_finished_file_fails_the_run(tmp_path, monkeypatch):
     _assert_whole(tmp_path / "tiny_prepared.h5")
 
 
-def _small_sweep(d):
-    return write_sweep(d, '"material.friction" = [0.3, 0.57]\n"column.aspect_ratio" = [1.0]\n')
+def _small_sweep(d, frictions="0.3, 0.57"):
+    return write_sweep(d, f'"material.friction" = [{frictions}]\n"column.aspect_ratio" = [1.0]\n')
 
 
 def test_two_sweeps_on_one_file_second_refused(tmp_path):
-    p = _small_sweep(tmp_path)
+    p = _small_sweep(tmp_path, "0.3")   # one member: the lock is the sweep's
     first = cli(["sweep", str(p), "--workers", "1", "--no-figures"], tmp_path)
     _wait_for_lock(tmp_path / "out" / "sweep.lock", first)
     first.send_signal(signal.SIGSTOP)
@@ -191,7 +205,7 @@ def test_two_sweeps_on_one_file_second_refused(tmp_path):
     assert first.returncode == 0, err1
     with open(tmp_path / "out" / "results.csv") as fh:
         names = [ln.split(",")[0] for ln in fh.read().splitlines()[1:]]
-    assert sorted(names) == ["mu0.3_a1", "mu0.57_a1"]
+    assert names == ["mu0.3_a1"]
     for name in names:
         _assert_whole(tmp_path / "out" / "members" / f"{name}.h5")
 
@@ -206,10 +220,21 @@ def test_member_run_twice_waits_for_the_first(tmp_path):
         second = subprocess.Popen([sys.executable, "-m", "granucol.study.sweep", str(m.toml)],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                   env=dict(os.environ, NUMBA_NUM_THREADS="1"))
-        time.sleep(3)
+        lines = queue.Queue()
+        reader = threading.Thread(target=lambda: [lines.put(ln) for ln in second.stderr], daemon=True)
+        reader.start()
+        said = []
+        while not any("waiting for it to finish" in ln for ln in said):   # it found the lock held
+            try:
+                said.append(lines.get(timeout=240))
+            except queue.Empty:
+                raise AssertionError(f"no line saying it waits: {said}") from None
+        time.sleep(0.5)
         assert second.poll() is None   # waiting, not refused
         assert not m.run.exists()
-    _, err = second.communicate(timeout=300)
+    second.wait(timeout=300)
+    reader.join(timeout=60)
+    err = "".join(said + list(lines.queue))
     assert second.returncode == 0, err
     assert "waiting for it to finish" in err and f"pid {os.getpid()} " in err
     assert m.finished()
@@ -221,7 +246,7 @@ def test_dask_member_submitted_twice(tmp_path):
     contact with a worker does): both attempts end 'done', the file is whole, and the table
     lists every member once."""
     distributed = pytest.importorskip("distributed")
-    sw = sweep.load_sweep(_small_sweep(tmp_path))
+    sw = sweep.load_sweep(_small_sweep(tmp_path, "0.3"))   # one member, submitted twice at once
     sweep.write_members(sw)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, protocol="tcp",
                                   host="127.0.0.1", dashboard_address=None) as cluster, \
@@ -229,13 +254,13 @@ def test_dask_member_submitted_twice(tmp_path):
         ex = client.get_executor(pure=False)
         futures = [ex.submit(sweep.run_member, str(m.toml), 1) for m in sw.members for _ in range(2)]
         results = [f.result(timeout=600) for f in futures]
-    assert [r["status"] for r in results] == ["done"] * 4, results
+    assert [r["status"] for r in results] == ["done"] * 2, results
     for m in sw.members:
         _assert_whole(m.run)
         assert not lock.lock_path(m.run).exists()
     doc = sweep.write_results(sw, figures=False)
     assert sorted(r["name"] for r in doc["rows"]) == sorted(m.name for m in sw.members)
-    assert doc["finished"] == len(sw.members) == 2
+    assert doc["finished"] == len(sw.members) == 1
 
 
 def test_without_flock_the_lock_file_is_exclusive(tmp_path, monkeypatch):
