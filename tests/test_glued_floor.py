@@ -117,25 +117,22 @@ def test_exports_mark_the_glued_disks(glued_run, tmp_path):
 
 
 def test_resume_is_bit_identical_and_checkpoints_keep_the_row(glued_run, tmp_path):
+    """Against glued_run, the same run without checkpoints (checkpoints do not change a run;
+    the config texts differ in the checkpoint key only)."""
     text = GLUED_TOML.replace("arrest_window = 1.0\n", "arrest_window = 1.0\ncheckpoint_interval = 2.0\n")
-    ref, cut = tmp_path / "ref", tmp_path / "cut"
-    for d in (ref, cut):
-        d.mkdir()
-        (d / "tiny.toml").write_text(text)
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], ref)
-    assert rc == 0, err
-    rc, _, err = run_cli(["prepare", "tiny.toml", "--quiet"], cut)
-    assert rc == 0, err
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "tiny.toml").write_text(text)
+    assert main(["prepare", str(cut / "tiny.toml"), "--quiet"]) == 0
     # SIGKILL while the collapse writes its 3rd checkpoint: it goes on from the 2nd
     rc, _, _ = run_cli(["collapse", "tiny.toml", "--quiet"], cut,
                        env={"GRANUCOL_TEST_CRASH_CHECKPOINT": "3:copy"})
     assert rc != 0 and (cut / "tiny.h5.checkpoint").exists()
     with RunFile(cut / "tiny.h5.checkpoint", checkpoint=True) as ck:
         assert ck.state().n_glued == ck.glued()[1].size > 0
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], cut)
-    assert rc == 0, err
+    assert main(["collapse", str(cut / "tiny.toml"), "--resume", "--quiet"]) == 0
     for name in ("tiny_prepared.h5", "tiny.h5"):
-        assert_same_run(ref / name, cut / name)
+        assert_same_run(glued_run / name, cut / name, ignore=("parameters/config", "@config_sha256"))
 
 
 def test_files_without_a_floor_record_open_as_flat(tiny_run, tmp_path, capsys):

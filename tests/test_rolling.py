@@ -102,48 +102,55 @@ import numpy as np
 sys.path.insert(0, {tests!r})
 from conftest import jammed_box, params
 from granucol.core.simulation import Simulation, State
-pos, vel, omega, radius = jammed_box(n=300, seed=5, half_width=10.0)
-st = State.at_rest(pos, radius, half_width=10.0, side_walls=True)
-st.vel[:] = vel; st.omega[:] = omega
-p = dataclasses.replace(params(kl=2e4, skin={skin}), rolling_friction=0.1, wall_rolling_friction=0.05)
-sim = Simulation(st, p)
-sim.run(1500)
-h = hashlib.sha256()
-keys, cols = sim.contact_history()
-for a in (st.pos, st.vel, st.omega, st.torque, st.diss_roll, st.wall_phi, keys, cols["phi"]):
-    h.update(np.ascontiguousarray(a).tobytes())
-print(h.hexdigest())
+import numba
+out = []
+for skin in {skins!r}:   # one box after the other in this process
+    pos, vel, omega, radius = jammed_box(n=300, seed=5, half_width=10.0)
+    st = State.at_rest(pos, radius, half_width=10.0, side_walls=True)
+    st.vel[:] = vel; st.omega[:] = omega
+    p = dataclasses.replace(params(kl=2e4, skin=skin), rolling_friction=0.1, wall_rolling_friction=0.05)
+    sim = Simulation(st, p)
+    sim.run(1500)
+    h = hashlib.sha256()
+    keys, cols = sim.contact_history()
+    for a in (st.pos, st.vel, st.omega, st.torque, st.diss_roll, st.wall_phi, keys, cols["phi"]):
+        h.update(np.ascontiguousarray(a).tobytes())
+    out.append([numba.get_num_threads(), sim.rebuilds, h.hexdigest()])
+print(json.dumps(out))
 """
 
 
-def _hash(threads, skin):
+def _hashes(threads, skins):
+    """[(threads used, rebuilds, hash)] of the rolling box at each skin, in one process."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
-    out = subprocess.run([sys.executable, "-c", SCRIPT.format(tests=str(Path(__file__).parent), skin=skin)],
+    out = subprocess.run([sys.executable, "-c", SCRIPT.format(tests=str(Path(__file__).parent), skins=skins)],
                          env=env, capture_output=True, text=True, check=True, timeout=600)
-    return out.stdout.strip().splitlines()[-1]
+    return [tuple(r) for r in json.loads(out.stdout.strip().splitlines()[-1])]
 
 
 def test_rolling_is_bit_identical_for_any_thread_count_and_skin():
-    assert _hash(1, 0.3) == _hash(2, 0.3) == _hash(2, 0.6)
+    (one,), (two, two_wide) = _hashes(1, [0.3]), _hashes(2, [0.3, 0.6])
+    assert (one[0], two[0], two_wide[0]) == (1, 2, 2) and two[1] != two_wide[1]
+    assert one[2] == two[2] == two_wide[2]
 
 
-def test_a_rolling_run_resumes_bit_identically_and_reports_the_rolling_work(tmp_path):
+def test_a_rolling_run_resumes_bit_identically_and_reports_the_rolling_work(tmp_path, capsys):
     text = ROLL_TOML.replace("arrest_window = 1.0\n", "arrest_window = 1.0\ncheckpoint_interval = 2.0\n")
     ref, cut = tmp_path / "ref", tmp_path / "cut"
     for d in (ref, cut):
         d.mkdir()
         (d / "tiny.toml").write_text(text)
-    assert run_cli(["collapse", "tiny.toml", "-q"], ref)[0] == 0
+    assert main(["collapse", str(ref / "tiny.toml"), "-q"]) == 0
     # SIGKILLed while writing its third checkpoint (of the settling), then resumed
     rc, _, _ = run_cli(["collapse", "tiny.toml", "-q"], cut,
                        env={"GRANUCOL_TEST_CRASH_CHECKPOINT": "3:rename"})
     assert rc == -9 and list(cut.glob("*.checkpoint"))
-    rc, _, err = run_cli(["collapse", "tiny.toml", "-q", "--resume"], cut)
-    assert rc == 0, err
+    assert main(["collapse", str(cut / "tiny.toml"), "-q", "--resume"]) == 0
     for name in ("tiny_prepared.h5", "tiny.h5"):
         assert_same_run(ref / name, cut / name)
-    rc, out, _ = run_cli(["analyze", "tiny.h5", "--json"], ref)
-    energy = json.loads(out)["energy"]
+    capsys.readouterr()
+    assert main(["analyze", str(ref / "tiny.h5"), "--json"]) == 0
+    energy = json.loads(capsys.readouterr().out)["energy"]
     assert energy["dissipated_rolling"] > 0.0
     assert energy["balance_error_max"] < 1e-3
     assert energy["dissipated_direct"] == pytest.approx(
@@ -165,11 +172,12 @@ def test_files_written_before_rolling_resistance_still_open(tiny_run, tmp_path):
     assert main(["analyze", str(old), "--json"]) == 0
 
 
-def test_rolling_on_the_glued_floor_closes_the_balance(tmp_path):
+def test_rolling_on_the_glued_floor_closes_the_balance(tmp_path, capsys):
     text = ROLL_TOML.replace("[prepare]", '[floor]\nkind = "glued"\n\n[prepare]')
     (tmp_path / "tiny.toml").write_text(text)
-    assert run_cli(["collapse", "tiny.toml", "-q"], tmp_path)[0] == 0
-    rc, out, _ = run_cli(["analyze", "tiny.h5", "--json"], tmp_path)
-    rep = json.loads(out)
+    assert main(["collapse", str(tmp_path / "tiny.toml"), "-q"]) == 0
+    capsys.readouterr()
+    assert main(["analyze", str(tmp_path / "tiny.h5"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
     assert rep["floor"] == "glued" and rep["energy"]["dissipated_rolling"] > 0.0
     assert rep["energy"]["balance_error_max"] < 1e-3
