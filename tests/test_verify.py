@@ -1,4 +1,5 @@
 """The verification cases (granucol verify) pass, through the pytest suite and the CLI."""
+import functools
 import json
 
 import pytest
@@ -7,8 +8,20 @@ from granucol.checks import verify
 from granucol.cli import main
 
 
+@functools.lru_cache(maxsize=None)
+def _gas_errors():
+    return verify.gas_errors()
+
+
+@pytest.fixture
+def gas_errors(monkeypatch):
+    """Case 7's sweep (8 gases at 4 time steps, a long case) runs once for the module, when
+    first asked for: the case's test and the command line's JSON and figure test share it."""
+    monkeypatch.setitem(verify.SWEEPS, "gas", _gas_errors)
+
+
 @pytest.mark.parametrize("case", list(verify.CASES))
-def test_verification_case_passes(case):
+def test_verification_case_passes(case, gas_errors):
     checks, _ = verify.run_all([case])
     assert checks
     failed = [(c.name, c.quantity, c.measured, c.expected, c.rel_error, c.tolerance)
@@ -30,7 +43,7 @@ def test_lever_arm_moment_matches_the_impact_integral():
     assert verify.lever_arm_moment(v, m, kl, kl) == pytest.approx(kl * dm ** 2 * 3.141592653589793 / (2 * w))
 
 
-def test_cli_verify_json_and_plots(tmp_path, capsys):
+def test_cli_verify_json_and_plots(tmp_path, capsys, gas_errors):
     rc = main(["verify", "--json", "--case", "elastic", "--case", "gas", "--plot", str(tmp_path)])
     doc = json.loads(capsys.readouterr().out)
     assert rc == 0 and doc["passed"] is True
