@@ -192,11 +192,17 @@ def _sweep_rows():
             for mu in (0.3, 0.57) for a in (0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0)]
 
 
-@pytest.mark.parametrize("which", ["height", "spread"])
-def test_sweep_figures_span_the_data_and_draw_the_fits(monkeypatch, tmp_path, which):
+@pytest.fixture(scope="module")
+def sweep_fits():
+    """_sweep_rows() and their fits (bootstrapped, the slow part), once for both figures."""
     from granucol.study import sweep
     rows = _sweep_rows()
-    fits = sweep.analyse(rows)
+    return rows, sweep.analyse(rows)
+
+
+@pytest.mark.parametrize("which", ["height", "spread"])
+def test_sweep_figures_span_the_data_and_draw_the_fits(monkeypatch, tmp_path, which, sweep_fits):
+    rows, fits = sweep_fits
     kept = _kept_figures(monkeypatch)
     getattr(plotting, f"figure_{which}")(rows, fits, tmp_path / which)
     ax = kept[-1].axes[0]
