@@ -47,6 +47,20 @@ def tiny_run(tmp_path_factory):
     return d
 
 
+@pytest.fixture(scope="session")
+def survival_run(tmp_path_factory):
+    """A folder with the run-survival tests' column (runhelp.survival_toml: tiny.toml with a
+    checkpoint every 2 t*) prepared and collapsed once, uninterrupted, in process: the
+    reference the resumed runs must equal bit for bit. Tests only read or copy it."""
+    from granucol.cli import main
+    from runhelp import survival_toml
+    d = tmp_path_factory.mktemp("survival")
+    (d / "tiny.toml").write_text(survival_toml())
+    assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 0
+    assert sorted(x.name for x in d.iterdir()) == ["tiny.h5", "tiny.toml", "tiny_prepared.h5"]
+    return d
+
+
 @pytest.fixture
 def tiny_config(tmp_path):
     """Write a small, fast config (120 disks, a = 2) and return its path."""

@@ -41,12 +41,10 @@ print(json.dumps(results))
 
 
 @pytest.fixture(scope="module")
-def originals(tmp_path_factory):
-    """A finished run, its prepared column and a checkpoint from the middle of its collapse."""
-    d = tmp_path_factory.mktemp("originals")
-    (d / "tiny.toml").write_text(survival_toml())
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d)
-    assert rc == 0, err
+def originals(tmp_path_factory, survival_run):
+    """A finished run, its prepared column (conftest's survival_run) and a checkpoint from the
+    middle of its collapse."""
+    d = survival_run
     c = tmp_path_factory.mktemp("checkpoint")
     (c / "tiny.toml").write_text(survival_toml())
     shutil.copy(d / "tiny_prepared.h5", c)

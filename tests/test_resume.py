@@ -16,15 +16,9 @@ FILES = ("tiny_prepared.h5", "tiny.h5")
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    """The uninterrupted run (prepare + collapse, a checkpoint every 2 t*) and its wall time."""
-    d = tmp_path_factory.mktemp("reference")
-    (d / "tiny.toml").write_text(survival_toml())
-    t0 = time.perf_counter()
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d)
-    assert rc == 0, err
-    assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
-    return d, time.perf_counter() - t0
+def reference(survival_run):
+    """The uninterrupted run (prepare + collapse, a checkpoint every 2 t*; conftest)."""
+    return survival_run
 
 
 def _fresh(tmp_path, text=None):
@@ -37,7 +31,7 @@ def _finish_and_compare(d, reference):
     rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
     assert rc == 0, err
     for name in FILES:
-        assert_same_run(reference[0] / name, d / name)
+        assert_same_run(reference / name, d / name)
     assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
 
 
@@ -45,8 +39,8 @@ def test_a_checkpoint_left_beside_a_finished_prepared_file_is_removed(reference,
     # a kill between the prepared file's move into place and the removal of its checkpoint
     # leaves both; the next collapse uses the file and removes the stale checkpoint
     d = _fresh(tmp_path)
-    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
-    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5.checkpoint")
+    shutil.copy(reference / "tiny_prepared.h5", d / "tiny_prepared.h5")
+    shutil.copy(reference / "tiny_prepared.h5", d / "tiny_prepared.h5.checkpoint")
     _finish_and_compare(d, reference)
 
 
@@ -54,7 +48,7 @@ def test_checkpoints_do_not_change_the_run(reference, tmp_path):
     d = _fresh(tmp_path, survival_toml("checkpoint_interval = 0.0\ncheckpoint_wall_seconds = 0.0\n"))
     assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 0
     for name in FILES:   # the config texts differ, in the checkpoint keys only
-        assert_same_run(reference[0] / name, d / name, ignore=("parameters/config", "@config_sha256"))
+        assert_same_run(reference / name, d / name, ignore=("parameters/config", "@config_sha256"))
 
 
 # One chain of attempts: the checkpoints each attempt writes before it is killed (0: a random
@@ -184,7 +178,7 @@ def _limit_file_size(limit):
 
 def test_full_disk_gives_a_clear_error_and_keeps_the_last_checkpoint(reference, tmp_path):
     d = _fresh(tmp_path)
-    shutil.copy(reference[0] / "tiny_prepared.h5", d)
+    shutil.copy(reference / "tiny_prepared.h5", d)
     # files may grow to 150 kB: the collapse file and its checkpoints outgrow that mid-run
     rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(150_000))
     assert rc == 1, err
@@ -217,4 +211,4 @@ def test_resume_with_a_longer_max_time(reference, tmp_path, capsys):
     assert "did not come to rest" in err and "the last good checkpoint" in err
     (d / "tiny.toml").write_text(survival_toml())
     assert main(["prepare", str(d / "tiny.toml"), "--quiet", "--resume"]) == 0
-    assert_same_run(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
+    assert_same_run(reference / "tiny_prepared.h5", d / "tiny_prepared.h5")
