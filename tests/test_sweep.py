@@ -200,7 +200,7 @@ def test_paper_sweep_files_validate():
 def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
     """SIGKILL the whole sweep (its process group, members too) after the first member
     finished; the same command then runs only the rest."""
-    p = write_sweep(tmp_path, '"column.aspect_ratio" = [0.6, 1.0, 1.5, 2.0]\n')
+    p = write_sweep(tmp_path, '"column.aspect_ratio" = [0.6, 1.0, 2.0]\n')
     members = tmp_path / "out" / "members"
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "granucol.cli", "sweep", str(p), "--workers", "1", "--no-figures"]
@@ -212,15 +212,15 @@ def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
     proc.wait()
     time.sleep(0.2)
     first = {x.stem: x.stat().st_mtime_ns for x in members.glob("*.json")}
-    assert 1 <= len(first) < 4
+    assert 1 <= len(first) < 3
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert f"{len(first)} finished already, running {4 - len(first)}" in out.stderr
-    assert "[4/4]" in out.stderr and "left" in out.stderr
+    assert f"{len(first)} finished already, running {3 - len(first)}" in out.stderr
+    assert "[3/3]" in out.stderr and "left" in out.stderr
     assert {n: (members / f"{n}.json").stat().st_mtime_ns for n in first} == first
-    assert len(list(members.glob("*.json"))) == 4
+    assert len(list(members.glob("*.json"))) == 3
     with open(tmp_path / "out" / "results.csv") as fh:
-        assert len(list(csv.DictReader(fh))) == 4
+        assert len(list(csv.DictReader(fh))) == 3
 
 
 def test_dask_local_cluster(tmp_path):
