@@ -30,6 +30,19 @@ def run_cli(args, cwd, env=None, timeout=300, **kw):
     return p.returncode, out, err
 
 
+def run_here(args):
+    """``granucol.cli.main(args)`` in this process (where no separate process is needed: no
+    signal, crash or second lock holder), its output captured: (status, stdout, stderr)."""
+    import contextlib
+    import io
+
+    from granucol.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        status = main([str(a) for a in args])
+    return status, out.getvalue(), err.getvalue()
+
+
 WALL_CLOCK_DATASETS = ("granucol/log",)   # time-stamped messages and progress lines
 
 

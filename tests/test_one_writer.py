@@ -19,7 +19,7 @@ from granucol.io import lock
 from granucol.study import sweep
 from granucol.errors import SimulationError
 from granucol.io.runfile import RunFile, RunWriter
-from runhelp import cli, run_cli, survival_toml
+from runhelp import cli, run_here, survival_toml
 from test_sweep import write_sweep
 
 # the survival config (120 disks, a checkpoint every 2 t*), its collapse stopped at 12 t* (before
@@ -83,7 +83,7 @@ def test_second_run_on_one_output_is_refused_and_first_stays_whole(prepared, sec
     _wait_for_lock(prepared / "tiny.h5.lock", first)
     first.send_signal(signal.SIGSTOP)   # certainly still running while the second tries
     try:
-        rc, _, err = run_cli(second + ["--quiet"], prepared, timeout=120)
+        rc, _, err = run_here([second[0], prepared / second[1], *second[2:], "--quiet"])   # pytest's process
     finally:
         first.send_signal(signal.SIGCONT)
     line = _one_error_line(err)
@@ -102,7 +102,7 @@ def test_two_resumes_one_refused(prepared):
     _wait_for_lock(prepared / "tiny.h5.lock", first)
     first.send_signal(signal.SIGSTOP)
     try:
-        rc, _, err = run_cli(["collapse", "tiny.toml", "--resume"], prepared, timeout=120)
+        rc, _, err = run_here(["collapse", prepared / "tiny.toml", "--resume"])
     finally:
         first.send_signal(signal.SIGCONT)
     assert rc == lock.BUSY_EXIT_STATUS and f"pid {first.pid}" in _one_error_line(err)
@@ -116,7 +116,7 @@ def test_prepare_twice_refused(tmp_path):
     _wait_for_lock(tmp_path / "tiny_prepared.h5.lock", first)
     first.send_signal(signal.SIGSTOP)
     try:   # a collapse that would prepare the same column is refused too
-        rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], tmp_path, timeout=120)
+        rc, _, err = run_here(["collapse", tmp_path / "tiny.toml", "--quiet"])
     finally:
         first.send_signal(signal.SIGCONT)
     assert rc == lock.BUSY_EXIT_STATUS and "tiny_prepared.h5" in _one_error_line(err)
@@ -132,7 +132,7 @@ def test_stale_lock_after_sigkill_is_taken_over(prepared):
     first.send_signal(signal.SIGKILL)
     first.wait()
     assert (prepared / "tiny.h5.lock").exists()
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], prepared)
+    rc, _, err = run_here(["collapse", prepared / "tiny.toml", "--resume", "--quiet"])
     assert rc == 0, err
     line = _one_error_line(err)
     assert "took over a stale lock" in line and f"pid {first.pid} " in line
@@ -196,7 +196,7 @@ def test_two_sweeps_on_one_file_second_refused(tmp_path):
     _wait_for_lock(tmp_path / "out" / "sweep.lock", first)
     first.send_signal(signal.SIGSTOP)
     try:
-        rc, _, err = run_cli(["sweep", str(p), "--workers", "1", "--no-figures"], tmp_path, timeout=120)
+        rc, _, err = run_here(["sweep", p, "--workers", "1", "--no-figures"])
     finally:
         first.send_signal(signal.SIGCONT)
     line = _one_error_line(err)

@@ -10,7 +10,7 @@ import pytest
 
 from granucol.cli import main
 from granucol.io.runfile import RunFile
-from runhelp import assert_same_run, cli, run_cli, survival_toml
+from runhelp import assert_same_run, cli, run_cli, run_here, survival_toml
 
 FILES = ("tiny_prepared.h5", "tiny.h5")
 
@@ -28,7 +28,7 @@ def _fresh(tmp_path, text=None):
 
 
 def _finish_and_compare(d, reference):
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
+    rc, _, err = run_here(["collapse", d / "tiny.toml", "--resume", "--quiet"])   # in process
     assert rc == 0, err
     for name in FILES:
         assert_same_run(reference / name, d / name)
