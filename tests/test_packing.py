@@ -210,8 +210,9 @@ def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run, 
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert len(list(out.glob("*.json"))) < 2
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+    out_, err = io.StringIO(), io.StringIO()   # the same command again, in process
+    with contextlib.redirect_stdout(out_), contextlib.redirect_stderr(err):
+        assert main(cmd[3:]) == 0, err.getvalue()
     doc = json.loads((tmp_path / "out" / "results.json").read_text())
     assert doc["finished"] == 2 and sorted(row["friction"] for row in doc["rows"]) == [0.3, 0.5]
     assert not list(out.glob("*_prepared.h5"))   # nothing prepared again
@@ -228,7 +229,7 @@ def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run, 
         assert sorted(a) == sorted(b)
         assert all(np.array_equal(a[k], b[k], equal_nan=np.asarray(a[k]).dtype.kind == "f") for k in a), row["name"]
     assert any(w.startswith("mu") and "loose" in w for w in doc["warnings"])   # members' warnings
-    assert "shared" in r.stdout and "mu = 0.3" in r.stdout
+    assert "shared" in out_.getvalue() and "mu = 0.3" in out_.getvalue()
 
 
 def test_sweep_packing_refuses_packing_axes_and_missing_files(tmp_path, tiny_run):

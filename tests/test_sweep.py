@@ -1,6 +1,8 @@
 """Sweeps: members from a base config, validation, the table against the member files,
 failure isolation, a kill in the middle and the same command again, a Dask cluster, the fit."""
+import contextlib
 import csv
+import io
 import json
 import math
 import os
@@ -213,10 +215,12 @@ def test_kill_in_the_middle_then_same_command_finishes(tmp_path):
     time.sleep(0.2)
     first = {x.stem: x.stat().st_mtime_ns for x in members.glob("*.json")}
     assert 1 <= len(first) < 3
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    assert f"{len(first)} finished already, running {3 - len(first)}" in out.stderr
-    assert "[3/3]" in out.stderr and "left" in out.stderr
+    err = io.StringIO()   # the same command again, in process
+    with contextlib.redirect_stderr(err):
+        assert main(cmd[3:]) == 0
+    err = err.getvalue()
+    assert f"{len(first)} finished already, running {3 - len(first)}" in err
+    assert "[3/3]" in err and "left" in err
     assert {n: (members / f"{n}.json").stat().st_mtime_ns for n in first} == first
     assert len(list(members.glob("*.json"))) == 3
     with open(tmp_path / "out" / "results.csv") as fh:
