@@ -9,6 +9,7 @@ import math
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -121,9 +122,7 @@ def test_random_configs_validate_or_fail_clearly(plan):
             _check_error("granucol: error: " + str(exc), cfg)
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(configs)
-def test_random_configs_run_or_fail_clearly(plan):
+def run_or_fail_clearly(plan):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
         cfg = d / "c.toml"
@@ -150,3 +149,19 @@ def test_random_configs_run_or_fail_clearly(plan):
                 pass
         if rc == 0:
             assert not [p for p in _leftovers(d, cfg) if p.endswith((".partial", ".checkpoint", ".tmp"))]
+
+
+# About a quarter of the examples are valid and short enough to run (a second each): the quick
+# tier draws 12, the slow tier the full 30.
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(configs)
+def test_random_configs_run_or_fail_clearly(plan):
+    run_or_fail_clearly(plan)
+
+
+@pytest.mark.slow
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(configs)
+def test_random_configs_run_or_fail_clearly_in_full(plan):
+    run_or_fail_clearly(plan)
