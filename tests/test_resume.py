@@ -74,7 +74,7 @@ def test_sigkill_at_random_moments_then_resume_is_bit_identical(reference, tmp_p
                 seen.add(tuple((ck.name, _step(ck)) for ck in sorted(d.glob("*.checkpoint"))))
         _finish_and_compare(d, reference)
     assert kills == sum(len(plan) for plan in KILL_PLAN)
-    assert len(seen) >= kills - 1   # the kills came at different points of the run
+    assert len(seen) == kills   # each kill came after new checkpoints: at a point of its own
 
 
 def _checkpoints(d):
