@@ -74,8 +74,10 @@ def run_hashes(case: str, package_root: Path, keys: dict, work: Path) -> dict:
     granucol package under package_root (one thread), but the log."""
     work.mkdir(parents=True, exist_ok=True)
     (work / "case.toml").write_text(CASES[case].format(**keys))
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(package_root),
-               NUMBA_CACHE_DIR=str(package_root / ".numba_cache"))
+    # this checkout's kernels from this session's cache (keyed by their sources: the quick tier
+    # compiled them already); the old tree's in a folder of its own
+    cache = os.environ["NUMBA_CACHE_DIR"] if package_root == REPO else str(package_root / ".numba_cache")
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(package_root), NUMBA_CACHE_DIR=cache)
     where = subprocess.run([sys.executable, "-c", "import granucol; print(granucol.__file__)"],
                            cwd=work, env=env, capture_output=True, text=True, check=True)
     assert Path(where.stdout.strip()).is_relative_to(package_root), where.stdout   # not another copy
