@@ -10,21 +10,15 @@ import pytest
 
 from granucol.cli import main
 from granucol.io.runfile import RunFile
-from runhelp import assert_same_run, cli, run_cli, survival_toml
+from runhelp import assert_same_run, cli, run_cli, run_here, survival_toml
 
 FILES = ("tiny_prepared.h5", "tiny.h5")
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    """The uninterrupted run (prepare + collapse, a checkpoint every 2 t*) and its wall time."""
-    d = tmp_path_factory.mktemp("reference")
-    (d / "tiny.toml").write_text(survival_toml())
-    t0 = time.perf_counter()
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d)
-    assert rc == 0, err
-    assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
-    return d, time.perf_counter() - t0
+def reference(survival_run):
+    """The uninterrupted run (prepare + collapse, a checkpoint every 2 t*; conftest)."""
+    return survival_run
 
 
 def _fresh(tmp_path, text=None):
@@ -34,10 +28,10 @@ def _fresh(tmp_path, text=None):
 
 
 def _finish_and_compare(d, reference):
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
+    rc, _, err = run_here(["collapse", d / "tiny.toml", "--resume", "--quiet"])   # in process
     assert rc == 0, err
     for name in FILES:
-        assert_same_run(reference[0] / name, d / name)
+        assert_same_run(reference / name, d / name)
     assert not list(d.glob("*.checkpoint*")) and not list(d.glob("*.partial"))
 
 
@@ -45,8 +39,8 @@ def test_a_checkpoint_left_beside_a_finished_prepared_file_is_removed(reference,
     # a kill between the prepared file's move into place and the removal of its checkpoint
     # leaves both; the next collapse uses the file and removes the stale checkpoint
     d = _fresh(tmp_path)
-    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
-    shutil.copy(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5.checkpoint")
+    shutil.copy(reference / "tiny_prepared.h5", d / "tiny_prepared.h5")
+    shutil.copy(reference / "tiny_prepared.h5", d / "tiny_prepared.h5.checkpoint")
     _finish_and_compare(d, reference)
 
 
@@ -54,37 +48,72 @@ def test_checkpoints_do_not_change_the_run(reference, tmp_path):
     d = _fresh(tmp_path, survival_toml("checkpoint_interval = 0.0\ncheckpoint_wall_seconds = 0.0\n"))
     assert main(["collapse", str(d / "tiny.toml"), "--quiet"]) == 0
     for name in FILES:   # the config texts differ, in the checkpoint keys only
-        assert_same_run(reference[0] / name, d / name, ignore=("parameters/config", "@config_sha256"))
+        assert_same_run(reference / name, d / name, ignore=("parameters/config", "@config_sha256"))
+
+
+# One chain of attempts: the checkpoints each attempt writes before it is killed (0: a random
+# moment of its start: imports, the packing, the first steps), so that the kills fall in the
+# preparation, about its end and in the collapse. Counted in checkpoints, not in wall seconds,
+# so that a loaded machine does not bunch them.
+KILL_PLAN = ((0, 2, 3, 4),)
 
 
 def test_sigkill_at_random_moments_then_resume_is_bit_identical(reference, tmp_path):
-    """Chains of runs: each attempt is SIGKILLed after a random delay (up to the reference
-    run's wall time) or finishes; a finished chain is compared with the reference. Chains
-    go on until six kills have happened at four or more distinct points (more chains when a
-    loaded machine bunches the kills)."""
+    """Chains of runs: each attempt is SIGKILLed at a random moment after the number of new
+    checkpoints its plan says (in the preparation, across its end, in the collapse), then the
+    chain is resumed to the end and compared with the reference."""
     rng = np.random.default_rng(7)
-    wall = reference[1]
     seen = set()     # (checkpoint, step) each kill left behind
-    kills = chains = 0
-    while kills < 6 or len(seen) < 4:
-        chains += 1
-        assert chains <= 14, f"{kills} kills at only {len(seen)} distinct points"
-        d = _fresh(tmp_path / f"chain{chains}")
-        while True:
+    kills = 0
+    for chain, plan in enumerate(KILL_PLAN):
+        d = _fresh(tmp_path / f"chain{chain}")
+        for wait_for in plan:
             p = cli(["collapse", "tiny.toml", "--resume", "--quiet"], d)
-            try:
-                p.wait(timeout=wall * rng.uniform(0.2, 1.0))
-            except Exception:  # noqa: BLE001 - still running: kill it
-                p.send_signal(signal.SIGKILL)
-                p.communicate()
+            if _kill_after_checkpoints(p, d, wait_for, rng):
                 kills += 1
-                seen.add(tuple((ck.name, _step(ck)) for ck in d.glob("*.checkpoint")))
-                continue
+                seen.add(tuple((ck.name, _step(ck)) for ck in sorted(d.glob("*.checkpoint"))))
+        _finish_and_compare(d, reference)
+    assert kills == sum(len(plan) for plan in KILL_PLAN)
+    assert len(seen) == kills   # each kill came after new checkpoints: at a point of its own
+
+
+def _checkpoints(d):
+    """The checkpoint files now in d, each write a new (name, inode, mtime)."""
+    out = set()
+    for ck in d.glob("*.checkpoint"):
+        try:
+            st = ck.stat()
+        except FileNotFoundError:   # replaced or removed meanwhile
+            continue
+        out.add((ck.name, st.st_ino, st.st_mtime_ns))
+    return out
+
+
+def _kill_after_checkpoints(p, d, n, rng, timeout=300):
+    """SIGKILL ``p`` a random part of a checkpoint interval after it wrote ``n`` new
+    checkpoints (n = 0: 0.1-1 s after its start); False if it finished first."""
+    t0 = last = time.perf_counter()
+    before, new, gap = _checkpoints(d), set(), 0.1
+    while len(new) < n:
+        if p.poll() is not None:
             _, err = p.communicate()
             assert p.returncode == 0, err
-            break
-        _finish_and_compare(d, reference)
-    assert len(seen) >= 4        # the kills came at different points of the run
+            return False
+        assert time.perf_counter() - t0 < timeout, f"{len(new)} of {n} checkpoints written"
+        fresh = _checkpoints(d) - before - new
+        if fresh:
+            now = time.perf_counter()
+            gap, last = now - last, now
+            new |= fresh
+        time.sleep(0.005)
+    time.sleep(rng.uniform(0.1, 1.0) if n == 0 else rng.uniform(0.0, 0.5) * gap)
+    if p.poll() is not None:
+        _, err = p.communicate()
+        assert p.returncode == 0, err
+        return False
+    p.send_signal(signal.SIGKILL)
+    p.communicate()
+    return True
 
 
 def _step(ck):
@@ -149,7 +178,7 @@ def _limit_file_size(limit):
 
 def test_full_disk_gives_a_clear_error_and_keeps_the_last_checkpoint(reference, tmp_path):
     d = _fresh(tmp_path)
-    shutil.copy(reference[0] / "tiny_prepared.h5", d)
+    shutil.copy(reference / "tiny_prepared.h5", d)
     # files may grow to 150 kB: the collapse file and its checkpoints outgrow that mid-run
     rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(150_000))
     assert rc == 1, err
@@ -182,4 +211,4 @@ def test_resume_with_a_longer_max_time(reference, tmp_path, capsys):
     assert "did not come to rest" in err and "the last good checkpoint" in err
     (d / "tiny.toml").write_text(survival_toml())
     assert main(["prepare", str(d / "tiny.toml"), "--quiet", "--resume"]) == 0
-    assert_same_run(reference[0] / "tiny_prepared.h5", d / "tiny_prepared.h5")
+    assert_same_run(reference / "tiny_prepared.h5", d / "tiny_prepared.h5")
