@@ -24,18 +24,19 @@ def __getattr__(name):
     raise AttributeError(f"module 'granucol' has no attribute {name!r}")
 
 
-# What numba compiles: the kernels package, which imports nothing else of granucol (every
-# @njit function and everything it inlines lives there). Keep this in step with
-# `grep -rln "njit\|numba" granucol/` when a kernel moves.
-_KERNEL_PACKAGES = ("kernels",)
+# What numba compiles: the kernels package, which imports nothing else of granucol, and the
+# deposit analysis's cluster labels (a file of its own that imports nothing). Keep this in
+# step with `grep -rln "njit" granucol/` when compiled code moves.
+_COMPILED = ("kernels", "analysis/clusters.py")
 
 
 def _kernel_sources_digest(root: Path) -> str:
-    """sha1 of the kernels' sources (names and bytes) under the package folder ``root``; the
+    """sha1 of the compiled sources (names and bytes) under the package folder ``root``; the
     other modules (the command line, help strings, io, docs) do not change the compiled code."""
     digest = hashlib.sha1()
-    for pkg in _KERNEL_PACKAGES:
-        for p in sorted((root / pkg).rglob("*.py")):
+    for entry in _COMPILED:
+        where = root / entry
+        for p in sorted(where.rglob("*.py")) if where.is_dir() else [where]:
             digest.update(str(p.relative_to(root)).encode())
             digest.update(p.read_bytes())
     return digest.hexdigest()

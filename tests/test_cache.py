@@ -61,8 +61,9 @@ def test_every_compiled_function_is_in_the_key():
     compiled = {p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
                 if COMPILED.search(p.read_text())}
     assert "kernels/step.py" in compiled and "kernels/hooke.py" in compiled   # the pattern finds them
-    outside = sorted(p for p in compiled if p.split("/")[0] not in granucol._KERNEL_PACKAGES)
-    assert not outside, f"numba-compiled code outside {granucol._KERNEL_PACKAGES}: {outside}"
+    keyed = granucol._COMPILED
+    outside = sorted(p for p in compiled if p not in keyed and p.split("/")[0] not in keyed)
+    assert not outside, f"numba-compiled code outside {keyed}: {outside}"
 
 
 TWO_MODELS = """
