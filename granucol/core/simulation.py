@@ -21,7 +21,7 @@ from granucol.core.timing import Timer
 MAX_DISTANCE = 1e6   # d: a disk farther than this from the origin means the run blew up
 # Memory of a run, for the estimate made before it allocates (estimated_bytes): granucol bench
 # measures 651 bytes per disk at 2.6 neighbour pairs per disk (its bytes_per_particle).
-BYTES_PER_DISK = 500    # the State, the slot arrays, the books
+BYTES_PER_DISK = 750    # the State, the slot arrays, the books, the neighbour scan's scratch (27 x 8 bytes)
 BYTES_PER_PAIR = 200    # neighbour lists, the pair record and history, the history table at a rebuild
 DENSEST_PACKING = 0.9069   # area fraction of hexagonally packed equal disks
 
@@ -416,9 +416,18 @@ class Simulation:
         self.ids = np.ascontiguousarray(self.ids[perm])
 
     # -- neighbour list and history -------------------------------------------------------
-    def _rebuild(self, keys, rows, built_at=None):
-        """New slot order and neighbour lists; history rows (keys by id, rows [K, H])
-        carried over. The lists are built for the positions ``built_at`` ([N, 2] by id: a
+    def _previous_pairs(self):
+        """The pair list's history as history.carry takes it: (pairs owned per slot, partner
+        ids, hist [H, P], slot of each persistent id)."""
+        pair_j, pair_start = self._lists[4], self._lists[5]
+        slot_of = np.full(self.n_all, -1, np.int64)
+        slot_of[self.ids] = np.arange(self.ids.size)
+        return (np.asarray(pair_start, np.int64), self.ids[pair_j], self._hist, slot_of)
+
+    def _rebuild(self, keys=None, rows=None, built_at=None, previous=None):
+        """New slot order and neighbour lists, the contact history carried over: from the
+        previous lists (``previous``, _previous_pairs) or from rows (keys by id, rows [K, H]:
+        a State's). The lists are built for the positions ``built_at`` ([N, 2] by id: a
         resumed run's positions at its last rebuild; None: where the disks are)."""
         n = self.n_all
         if self.rebuilds % self.reorder_every == 0 or self._unsorted:
@@ -431,18 +440,21 @@ class Simulation:
             np.ascontiguousarray(at.T), d["radius"], self.params.neighbor_skin, self.ids,
             self.fixed_from)
         t0 = self.timer.clock()
-        tk, tr, shift = history.build_table(keys, rows)
         n_pairs = pair_i.size
+        pair_start = np.zeros(nbr_split.size + 1, np.int64)   # slot i owns pair_start[i]...
+        np.cumsum(nbr_start[1:] - nbr_split, out=pair_start[1:])
         self._hist = np.empty((self.model.width, n_pairs))          # [H, P]
-        history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
+        if previous is not None:
+            history.carry(*previous, self.ids, pair_start, pair_j, self._hist)
+        else:
+            tk, tr, shift = history.build_table(keys, rows)
+            history.fetch(tk, tr, shift, pair_i, pair_j, self.ids, n, self._hist)
         self._history_seconds += self.timer.clock() - t0
         # the pair record [P, RECORD] and the per-owner losses [N, L], which kernels.step
         # takes flat (rec[RECORD p + c], own[L i + c])
         self._rec = np.zeros((n_pairs, self.kernels.record))
         self._own = np.zeros((nbr_split.size, self.kernels.losses))
         nbr_entry = neighbors.signed_entries(nbr_start, nbr_split, nbr_pair)   # owner in the sign
-        pair_start = np.zeros(nbr_split.size + 1, np.int64)   # slot i owns pair_start[i]...
-        np.cumsum(nbr_start[1:] - nbr_split, out=pair_start[1:])
         self._lists = tuple(np.ascontiguousarray(a, self.kernels.index)
                             for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j,
                                       pair_start))
@@ -464,11 +476,11 @@ class Simulation:
             raise BlowUp(f"the run blew up at t* ~ {self.state.time:.3f} (disks flew beyond "
                          f"{MAX_DISTANCE:g} d)")
         t0 = self.timer.clock()
-        keys, rows = self._live_rows(by_key=False)   # by persistent ids, before the slots change
+        previous = self._previous_pairs()    # by persistent ids, before the slots change
         self._history_seconds += self.timer.clock() - t0
         if self.n_glued:
             self._refresh_glued()
-        self._rebuild(keys, rows)
+        self._rebuild(previous=previous)
 
     def rebuild(self):
         """Rebuild the neighbour list now, carrying the contact history over.

@@ -61,10 +61,10 @@ def _cell_index(pos, x0, y0, cell_size, nx, ny, out):
 
 @njit(cache=True, inline="always")
 def _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, out, start, ids,
-          fixed_from):
-    """Visit the 3x3 cells around disk i; count partners (out is None-like: size 0) or
-    write them from out[start]; two disks both of id >= fixed_from (fixed disks) are not
-    partners. Returns the count."""
+          fixed_from, cap):
+    """Visit the 3x3 cells around disk i; count partners and write the first ``cap`` of them
+    from out[start] (none when out has size 0); two disks both of id >= fixed_from (fixed
+    disks) are not partners. Returns the count."""
     c = cell_of[i]
     cx = c % nx
     cy = c // nx
@@ -84,7 +84,7 @@ def _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, out, st
                 dy = pos[j, 1] - yi
                 cut = ri + radius[j] + skin
                 if dx * dx + dy * dy < cut * cut:
-                    if out.size > 0:
+                    if out.size > 0 and k < cap:
                         out[start + k] = j
                     k += 1
     return k
@@ -92,7 +92,7 @@ def _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, out, st
 
 @njit(cache=True, parallel=True)
 def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, ids,
-                        fixed_from):
+                        fixed_from, cap):
     """Full and half neighbour lists from a binning, ordered by the persistent ids.
 
     ids[N]: persistent id of each slot; disks of id >= fixed_from are fixed (the glued
@@ -100,14 +100,18 @@ def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, 
     belongs to its disk of smaller id (pair_i), so the lists, and every force sum over them,
     are the same whatever the order of the slots. Returns (nbr_start[N+1], nbr_list[M],
     nbr_pair[M], nbr_split[N], pair_i[P], pair_j[P]): nbr_split[i] is the first entry of i's
-    list whose partner has a larger id than i (i owns those pairs).
+    list whose partner has a larger id than i (i owns those pairs). cap: the partners a
+    disk is expected to have at most (neighbor_capacity); more are found all the same.
     """
     n = pos.shape[0]
-    empty = np.empty(0, np.int64)
+    # one scan writes each disk's partners into a slot of ``cap`` entries; only when a disk
+    # has more (denser than the bound of neighbor_capacity) is the scan made again to fill
+    scratch = np.empty(n * cap, np.int64)
     counts = np.zeros(n + 1, np.int64)
     for i in prange(n):
-        counts[i + 1] = _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, empty, 0,
-                              ids, fixed_from)
+        counts[i + 1] = _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, scratch,
+                              i * cap, ids, fixed_from, cap)
+    overflow = counts.max() > cap
     nbr_start = np.cumsum(counts)
     nbr_list = np.empty(nbr_start[n], np.int64)
     nbr_split = np.empty(n, np.int64)
@@ -115,8 +119,12 @@ def build_neighbor_list(pos, radius, skin, cell_start, cell_disks, cell_of, nx, 
     for i in prange(n):
         s = nbr_start[i]
         e = nbr_start[i + 1]
-        _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, nbr_list, s, ids,
-              fixed_from)
+        if overflow:
+            _scan(i, pos, radius, skin, cell_start, cell_disks, cell_of, nx, ny, nbr_list, s, ids,
+                  fixed_from, e - s)
+        else:
+            for a in range(e - s):
+                nbr_list[s + a] = scratch[i * cap + a]
         # insertion sort of i's partners by id (short lists)
         for a in range(s + 1, e):
             v = nbr_list[a]
@@ -169,13 +177,26 @@ def signed_entries(nbr_start, nbr_split, nbr_pair):
     return out
 
 
+MAX_PARTNERS = 32   # neighbor_capacity's ceiling (scratch of 256 bytes a disk)
+
+
+def neighbor_capacity(radius, skin) -> int:
+    """The partners a disk can have within r_i + r_j + skin when disks overlap by at most
+    0.2 of their radius: centres at least 1.6 r_min apart, packed at most hexagonally (an
+    estimate, not a bound: build_neighbor_list scans again when a disk has more)."""
+    r_min, r_max = float(radius.min()), float(radius.max())
+    reach = 2.0 * r_max + skin + 0.8 * r_min
+    return int(min(MAX_PARTNERS, 0.9069 * (reach / (0.8 * r_min)) ** 2 + 1))
+
+
 def neighbor_lists(pos, radius, skin, ids, fixed_from=None):
     """Bin and build in one call, slots ordered by ids (see build_neighbor_list); disks of
     id >= fixed_from (default: none) are fixed and not partners of each other."""
     cell = 2.0 * float(radius.max()) + skin
     cs, cd, co, _, _, nx, ny, _ = bin_disks(pos, cell, 4 * pos.shape[0] + 64)
     ff = pos.shape[0] if fixed_from is None else int(fixed_from)
-    return build_neighbor_list(pos, radius, skin, cs, cd, co, nx, ny, ids, ff)
+    return build_neighbor_list(pos, radius, skin, cs, cd, co, nx, ny, ids, ff,
+                               neighbor_capacity(radius, skin))
 
 
 def neighbor_list(pos, radius, skin):

@@ -9,6 +9,11 @@ non-zero) are inserted into an open-addressing table keyed by the persistent pai
 ``key = id_i * n + id_j`` (id_i < id_j, power-of-two capacity, linear probing, Fibonacci
 hashing); each pair of the new list looks its key up. Contacts whose history is all zero are
 not inserted: that is the expiry. Checkpoints store the same (key, row) pairs, sorted by key.
+
+From one pair list to the next, ``carry`` does the same in one pass without the table: a pair
+belongs to its disk of smaller id, and each disk's own pairs are sorted by the partner's id in
+every list (cells.build_neighbor_list), so the old and the new pairs of one owner merge like
+two sorted runs; a pair of the new list not in the old one starts from zeros.
 """
 import numpy as np
 from numba import njit, prange
@@ -94,3 +99,29 @@ def active_rows(pair_i, pair_j, ids, n, hist):
             rows[r, :] = hist[:, p]
             r += 1
     return keys, rows
+
+
+@njit(cache=True, parallel=True)
+def carry(old_start, old_partner, old_hist, old_slot, ids, start, pair_j, out):
+    """Fill out[H, P], the history of a new pair list, from the previous list's.
+
+    Previous list: old_start [M0+1] (the pairs owned by its slot s are old_start[s] ..
+    old_start[s+1] - 1), old_partner [P0] (each pair's partner, by persistent id), old_hist
+    [H, P0]; old_slot [ids]: the previous slot of each persistent id (-1: none). New list:
+    ids [M] (persistent id of each slot), start [M+1] (as old_start), pair_j [P] (partner
+    slots). The same values as build_table + fetch over the previous list's rows."""
+    h = out.shape[0]
+    for i in prange(ids.size):
+        s = old_slot[ids[i]]
+        q = old_start[s] if s >= 0 else 0
+        q_end = old_start[s + 1] if s >= 0 else 0
+        for k in range(start[i], start[i + 1]):
+            b = ids[pair_j[k]]
+            while q < q_end and old_partner[q] < b:
+                q += 1
+            if q < q_end and old_partner[q] == b:
+                for c in range(h):
+                    out[c, k] = old_hist[c, q]
+            else:
+                for c in range(h):
+                    out[c, k] = 0.0
