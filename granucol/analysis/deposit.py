@@ -268,9 +268,22 @@ def final_deposit(run) -> dict:
 
 
 def final_overlap(state) -> float:
-    """The deepest overlap (delta_max over their life, in d) of the contacts left at the end."""
-    pair = float(state.contact_dmax.max()) if state.contact_dmax.size else 0.0
-    return max(pair, float(state.wall_dmax.max()) if state.wall_dmax.size else 0.0)
+    """The deepest overlap (d) of the contacts left at the end: their delta_max over their
+    life where the law keeps one (walton_braun), and at least their overlap now (from the
+    positions: the measure of a law that keeps none, hooke), disk-disk, glued and wall."""
+    from granucol.core.simulation import wall_overlaps
+    n = state.n
+    deepest = [float(state.contact_dmax.max()) if state.contact_dmax.size else 0.0,
+               float(state.wall_dmax.max()) if state.wall_dmax.size else 0.0,
+               float(wall_overlaps(state.pos, state.radius, state.side_walls, state.half_width).max()) if n else 0.0]
+    keys = np.asarray(state.contact_keys, np.int64)
+    if keys.size:   # key = id_a * (N + G) + id_b, ids >= N the glued disks (kernels/history.py)
+        pos = np.concatenate([state.pos, state.glued_pos])
+        radius = np.concatenate([state.radius, state.glued_radius])
+        a, b = keys // (n + state.n_glued), keys % (n + state.n_glued)
+        gap = np.hypot(*(pos[b] - pos[a]).T) - radius[a] - radius[b]
+        deepest.append(float(np.max(-gap, initial=0.0)))
+    return max(deepest)
 
 
 def column_height(pos, radius, half_width, bin_width=2.0) -> float:

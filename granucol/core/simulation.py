@@ -26,6 +26,18 @@ BYTES_PER_PAIR = 200    # neighbour lists, the pair record and history, the hist
 DENSEST_PACKING = 0.9069   # area fraction of hexagonally packed equal disks
 
 
+def wall_overlaps(pos, radius, side_walls: bool, half_width: float) -> np.ndarray:
+    """[N, 3] the overlaps now (d) of each disk with the floor y = 0 and, when they stand,
+    the walls x = -half_width and x = +half_width (0 where apart): what a law without a
+    delta_max history (hooke) reports as its wall overlaps."""
+    out = np.zeros((pos.shape[0], 3))
+    out[:, 0] = np.maximum(radius - pos[:, 1], 0.0)
+    if side_walls:
+        out[:, 1] = np.maximum(radius - (pos[:, 0] + half_width), 0.0)
+        out[:, 2] = np.maximum(radius - (half_width - pos[:, 0]), 0.0)
+    return out
+
+
 def estimated_pairs(n: int, size_spread: float, skin: float) -> float:
     """Upper estimate of the neighbour pairs of N disks: the partners within d_max + skin of
     each at the densest packing, at most N - 1 of them."""
@@ -656,7 +668,9 @@ class Simulation:
             frac = pdm / np.minimum(radius[pi], radius[pj])
             k = int(np.argmax(frac))
             best, bi, bj = float(frac[k]), int(self.ids[pi[k]]), int(self.ids[pj[k]])
-        wall = s.wall_dmax.max(axis=1) / s.radius
+        walls = s.wall_dmax if "delta_max" in self.model.history_names else \
+            wall_overlaps(s.pos, s.radius, s.side_walls, s.half_width)   # a law without it: now
+        wall = walls.max(axis=1) / s.radius
         k = int(np.argmax(wall))
         if wall[k] > best:
             best, bi, bj = float(wall[k]), k, -1
