@@ -138,8 +138,8 @@ class Contact:
     normal: str = _key("walton_braun", "-", "normal contact law: 'walton_braun' (hysteretic spring, kU = kL/eps^2) or 'hooke' (linear spring-dashpot as LAMMPS gran/hooke/history: kn = stiffness, damping from restitution for two disks of diameter d)", lambda v: _law("normal", v))
     tangential: Optional[str] = _key(None, "-", "tangential law: 'cundall_strack' (spring and Coulomb slider) or 'linear_history' (spring-dashpot and Coulomb cap, as LAMMPS); default: cundall_strack with walton_braun, linear_history with hooke", lambda v: None if v is None else _law("tangential", v))
     tangential_damping: float = _key(0.5, "-", "linear_history only: tangential damping gamma_t = this * gamma_n (LAMMPS's default 1/2; 0 is its dampflag 0)", _non_negative)
-    rolling_friction: float = _key(0.0, "-", "rolling resistance mu_r, disk-disk: an elastic-plastic rolling spring k_r = kT R*^2 whose couple is capped at mu_r R* F_n (docs/rolling_resistance.md); 0, the paper's model, compiles no rolling code", _rolling)
-    wall_rolling_friction: Optional[float] = _key(None, "-", "rolling resistance mu_r at the floor and walls (default: rolling_friction)", _rolling)
+    rolling_friction: float = _key(0.0, "-", "rolling resistance mu_r, disk-disk: an elastic-plastic rolling spring k_r = kT R*^2 whose couple is capped at mu_r R* F_n, R* = r_i r_j/(r_i + r_j) (r/2 for equal disks, r at the floor and walls: README 'Model' converts other conventions; docs/rolling_resistance.md); 0, the paper's model, compiles no rolling code", _rolling)
+    wall_rolling_friction: Optional[float] = _key(None, "-", "rolling resistance mu_r at the floor and walls, capped at mu_r r F_n (default: rolling_friction, so a disk on the floor resists twice as much as against an equal disk; rolling_friction / 2 for the same couple)", _rolling)
 
 
 @dataclass(frozen=True)
