@@ -70,10 +70,11 @@ def fit_piecewise(a, h, n_boot: int = 200, seed: int = 0) -> dict:
 
 
 def power_law(a, y, a_min: float) -> dict:
-    """Least-squares y = c a^b in log-log over the points with a >= a_min."""
+    """Least-squares y = c a^b in log-log over the points with a >= a_min; none (b None)
+    from fewer than 2 points or 2 distinct a (a line through one a is not determined)."""
     a, y = np.asarray(a, float), np.asarray(y, float)
     sel = np.isfinite(a) & np.isfinite(y) & (a >= a_min) & (y > 0)
-    if sel.sum() < 2:
+    if sel.sum() < 2 or np.unique(np.round(a[sel], 9)).size < 2:
         return {"b": None, "c": None, "n_points": int(sel.sum())}
     b, lc = np.polyfit(np.log(a[sel]), np.log(y[sel]), 1)
     return {"b": float(b), "c": float(math.exp(lc)), "n_points": int(sel.sum()), "a_min": a_min}

@@ -2,6 +2,7 @@
 energy budget against time (Fig. 2). Disks are drawn as circles at their true radii."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -372,15 +373,31 @@ def _save(fig, base: Path) -> list:
     return paths
 
 
+def _groups(rows) -> list:
+    """[(legend label, style key, rows)]: the members by their setting (the row's ``group``,
+    set by sweep.write_results from friction and every varied key but a and the seed), or
+    by friction alone in rows without it."""
+    if any("group" in r for r in rows):
+        names = sorted({r["group"] for r in rows}, key=lambda g: [r.get("group") == g for r in rows].index(True))
+        return [(g, None, [r for r in rows if r["group"] == g]) for g in names]
+    return [(f"μ = {mu:g}", mu, [r for r in rows if r["friction"] == mu])
+            for mu in sorted({r["friction"] for r in rows})]
+
+
+GROUP_COLOURS = ("k", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
 def _points(ax, rows, key, a_key="aspect_ratio"):
-    """The members, by friction; those that did not arrest (no deposit, left out of the fits)
-    as grey crosses where their measure is positive. Arrested members whose measure is not
-    positive (a deposit narrower than the column: negative runout), which a log axis cannot
-    show, as triangles on the bottom edge."""
-    for k, mu in enumerate(sorted({r["friction"] for r in rows})):
-        sel = [r for r in rows if r["friction"] == mu and r["arrested"] and r[key] > 0]
-        ax.plot([r[a_key] for r in sel], [r[key] for r in sel], ms=5,
-                label=f"granucol, μ = {mu:g}", **_style(mu, k))
+    """The members, by setting (_groups); those that did not arrest (no deposit, left out of
+    the fits) as grey crosses where their measure is positive. Arrested members whose measure
+    is not positive (a deposit narrower than the column: negative runout), which a log axis
+    cannot show, as triangles on the bottom edge."""
+    for k, (label, mu, grp) in enumerate(_groups(rows)):
+        sel = [r for r in grp if r["arrested"] and r[key] > 0]
+        style = _style(mu, k) if mu is not None else dict(
+            marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], mfc="none",
+            mec=GROUP_COLOURS[k % len(GROUP_COLOURS)], ls="none")
+        ax.plot([r[a_key] for r in sel], [r[key] for r in sel], ms=5, label=f"granucol, {label}", **style)
     below = [r for r in rows if r["arrested"] and not r[key] > 0]
     if below:
         ax.plot([r[a_key] for r in below], [0.03] * len(below), "v", color="0.3", ms=5,
@@ -407,7 +424,7 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
             continue
         sel = g >= h["a_crit"]
         ax.plot(g[sel], h["c"] * g[sel] ** h["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
-                lw=1.3, label=f"fit μ = {key}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
+                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
     ax.legend(fontsize=7, frameon=False)
     return _save(fig, base)
 
@@ -427,6 +444,78 @@ def figure_spread(rows, fits, base, keys=CLASSIC_KEYS) -> list:
             continue
         sel = g >= rf.get("a_min", 0.0)
         ax.plot(g[sel], rf["c"] * g[sel] ** rf["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
-                lw=1.3, label=f"fit μ = {key}: runout ∝ a^{rf['b']:.2f}")
+                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: runout ∝ a^{rf['b']:.2f}")
     ax.legend(fontsize=7, frameon=False)
     return _save(fig, base)
+
+
+def _numeric(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _x_key(summary: list, by: list, a_key: str) -> str:
+    """The x axis of figure_axes: of the varied keys but a (a when it is the only one), the
+    numeric one with the most values (the first of those in the sweep file on a tie); a text
+    key (floor kind, law) only when no key is numeric."""
+    keys = [k for k in by if k != a_key] or list(by)
+
+    def rank(k):
+        vals = {json.dumps(e["values"][k], default=str) for e in summary}
+        return (not all(_numeric(e["values"][k]) for e in summary), -len(vals), keys.index(k))
+    return min(keys, key=rank)
+
+
+def figure_axes(summary: list, by: list, base, title: str = "") -> list:
+    """The sweep against the axes it varied: one panel per quantity (sweep.SUMMARY_QUANTITIES
+    with a value), the seed mean of each setting (sweep.summarise) against one varied key
+    (_x_key: a numeric key but a, with the most values), one line per setting of the others, bars
+    the 95 % interval of the mean over the seeds (none from one seed). Text values (floor
+    kinds, laws) are spaced evenly and named on the axis."""
+    from granucol.study.sweep import A_KEY, SUMMARY_QUANTITIES, SYMBOL, label_of
+    xkey = _x_key(summary, by, A_KEY)
+    others = [k for k in by if k != xkey]
+    xs = []
+    for e in summary:
+        if e["values"][xkey] not in xs:
+            xs.append(e["values"][xkey])
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xs)
+    where = (lambda v: v) if numeric else (lambda v: xs.index(v))
+    quantities = [q for q in SUMMARY_QUANTITIES if any(e[q]["mean"] is not None for e in summary)]
+    ncol = 2 if len(quantities) > 1 else 1
+    nrow = max(-(-len(quantities) // ncol), 1)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 2.8 * nrow + 0.6), squeeze=False)
+    lines = {}
+    for e in summary:
+        lines.setdefault(json.dumps({k: e["values"][k] for k in others}, default=str), []).append(e)
+    for ax, q in zip(axes.flat, quantities):
+        for k, (key, grp) in enumerate(lines.items()):
+            grp = sorted(grp, key=lambda e: where(e["values"][xkey]))
+            x = [where(e["values"][xkey]) for e in grp]
+            y = [np.nan if e[q]["mean"] is None else e[q]["mean"] for e in grp]
+            err = [0.0 if e[q]["ci95"] is None else e[q]["ci95"] for e in grp]
+            label = label_of(json.loads(key)) or "mean over the seeds"
+            ax.errorbar(x, y, yerr=err, marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], ms=4, capsize=3,
+                        color=GROUP_COLOURS[k % len(GROUP_COLOURS)], lw=1, label=label)
+        ax.set_ylabel(SUMMARY_QUANTITIES[q])
+        ax.set_xlabel(SYMBOL.get(xkey, xkey))
+        if not numeric:
+            ax.set_xticks(range(len(xs)), [str(v) for v in xs])
+    for ax in list(axes.flat)[len(quantities):]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize="small",
+               frameon=False, title="seed means, bars: 95 % interval of the mean", title_fontsize="small")
+    if title:
+        fig.suptitle(title, y=0.995, fontsize="medium", x=0.02, ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 1.0 - min(0.9 / (2.8 * nrow + 0.6), 0.2)))
+    return _save_tight(fig, base)
+
+
+def _save_tight(fig, base: Path) -> list:
+    base = Path(base)
+    base.parent.mkdir(parents=True, exist_ok=True)
+    paths = [base.with_suffix(".png"), base.with_suffix(".pdf")]
+    fig.savefig(paths[0], dpi=110)
+    fig.savefig(paths[1])
+    plt.close(fig)
+    return paths

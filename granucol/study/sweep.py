@@ -63,7 +63,26 @@ from granucol.core.progress import format_duration
 SHORT = {"column.aspect_ratio": "a", "material.friction": "mu", "material.restitution": "eps",
          "column.n_particles": "N", "run.seed": "seed", "column.half_width": "R0",
          "contact.unloading_stiffness": "kU", "contact.stiffness": "kL",
-         "material.wall_friction": "muw", "floor.kind": "floor"}
+         "material.wall_friction": "muw", "floor.kind": "floor",
+         "contact.rolling_friction": "mur", "contact.wall_rolling_friction": "murw",
+         "contact.normal": "normal", "contact.tangential": "tangential",
+         "column.packing": "packing", "floor.glued_diameter": "dg"}
+# how a varied key is written in figure legends, axis labels and the summary table
+SYMBOL = {"column.aspect_ratio": "a", "material.friction": "μ", "material.restitution": "ε",
+          "column.n_particles": "N", "column.half_width": "R0", "contact.rolling_friction": "μr",
+          "contact.wall_rolling_friction": "μr (walls)", "material.wall_friction": "μ (walls)",
+          "floor.kind": "floor", "contact.stiffness": "kL*", "contact.unloading_stiffness": "kU*",
+          "contact.normal": "normal law", "contact.tangential": "tangential law"}
+SEED_KEY, A_KEY = "run.seed", "column.aspect_ratio"
+MIN_ASPECT_RATIOS = 3      # the a-fits (a_crit, b, runout exponent) need this many distinct target a
+# the quantities the summary table and the axes figure give for each setting (seed means)
+SUMMARY_QUANTITIES = {"final_height": "H_f / R0", "final_spread": "R_f / R0",
+                      "runout": "(R_f − R0) / R0", "final_height_surface": "H_f / R0 (surface)",
+                      "runout_mass99": "runout, 99 % mass edge", "flank_angle_deg_mean": "flank angle (deg)",
+                      "loose_fraction": "loose share of the disks", "arrest_time": "arrest time t*"}
+# two-sided 95 % Student t quantiles by degrees of freedom (more than 30: 1.96)
+T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
+       10: 2.228, 12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
 SWEEP_KEYS = {"name", "base", "output", "unset", "threads_per_member", "packing"}
 TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio",
                  "aspect_ratio_target", "seed", "initial_height", "final_height",
@@ -726,42 +745,147 @@ def collect(sw: Sweep) -> tuple:
     return rows, missing
 
 
-def analyse(rows: list, measures: str = None) -> dict:
-    """Per friction: the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top
-    criterion, and a power law of the runout above a_crit, over the members that arrested (a
-    member that did not has no deposit to measure: in this model a column of a few layers can
-    break up entirely into disks rolling away); those are listed as not_arrested. ``measures``:
-    a key of MEASURES (default measures_of(rows))."""
+def _sortable(v):
+    return (0, v, "") if isinstance(v, (int, float)) and not isinstance(v, bool) else (1, 0, str(v))
+
+
+def label_of(values: dict) -> str:
+    """A setting as people read it: 'μ = 0.5, μr = 0.1'."""
+    return ", ".join(f"{SYMBOL.get(k, k)} = {_fmt(v)}" for k, v in values.items())
+
+
+def varied_keys(axes: dict) -> list:
+    """The axes that take more than one value, but the seed (over which results are averaged)."""
+    return [k for k, v in axes.items() if k != SEED_KEY and len({json.dumps(x) for x in v}) > 1]
+
+
+def group_rows(rows: list, by) -> list:
+    """[(values, rows)]: the rows split by the keys ``by`` (each a varied sweep key, which
+    member_row puts in every row), in sorted order of their values."""
+    out = {}
+    for r in rows:
+        values = {k: r.get(k) for k in by}
+        out.setdefault(json.dumps(values, default=str), (values, []))[1].append(r)
+    return sorted(out.values(), key=lambda g: [_sortable(v) for v in g[0].values()])
+
+
+def _targets(rows: list, a_key: str) -> int:
+    """How many distinct aspect ratios the rows were built at (the target a; the measured a
+    where a row has no target): seeds of one target are one a, not several."""
+    return len({round(r["aspect_ratio_target"] if r.get("aspect_ratio_target") is not None
+                      else r[a_key], 9) for r in rows})
+
+
+def analyse(rows: list, measures: str = None, by=()) -> dict:
+    """Per friction and per setting of the keys ``by`` (the varied keys but a and the seed):
+    the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top criterion, and a
+    power law of the runout above a_crit, over the members that arrested (a member that did
+    not has no deposit to measure: in this model a column of a few layers can break up
+    entirely into disks rolling away); those are listed as not_arrested. A group built at
+    fewer than MIN_ASPECT_RATIOS distinct a gets no fit (``a_fit`` False and why in
+    ``no_fit``): a law in a cannot be told from one or two a. ``measures``: a key of MEASURES
+    (default measures_of(rows)). Keys: the friction ('0.5') when ``by`` is empty, else the
+    member-name form of the setting ('mu0.5_mur0.1')."""
     from granucol.analysis import fit
     keys = MEASURES[measures or measures_of(rows)]
+    by = [k for k in by if k not in ("material.friction", A_KEY, SEED_KEY)]
     out = {}
     for mu in sorted({r["friction"] for r in rows}):
-        every = [r for r in rows if r["friction"] == mu]
-        sel = [r for r in every if r["arrested"]]
-        a = [r[keys["a"]] for r in sel]
-        f = fit.fit_piecewise(a, [r[keys["height"]] for r in sel])
-        ac = f["a_crit"] if f["a_crit"] is not None else 0.0
-        n_a = len({round(x, 9) for x in a})
-        caveat = None
-        if f["a_crit"] is not None and n_a < FEW_ASPECT_RATIOS:
-            caveat = (f"mu = {_fmt(mu)}: a_crit and b from {len(sel)} members at {n_a} aspect ratios (fewer "
-                      f"than {FEW_ASPECT_RATIOS}; {f.get('n_boot', 0)} of {f.get('n_boot_drawn', 0)} bootstrap "
-                      f"resamplings had the 3 distinct a a fit needs): take them as rough; add aspect ratios "
-                      f"around a_crit (or seeds) for a fit to quote")
-        elif f["a_crit"] is None:
-            caveat = (f"mu = {_fmt(mu)}: {len(sel)} arrested members, too few for the fit (it needs 3); "
-                      f"add aspect ratios")
-        out[_fmt(mu)] = {"friction": mu, "members": len(sel), "aspect_ratios": n_a, "caveat": caveat,
-                         "not_arrested": [r["name"] for r in every if not r["arrested"]],
-                         "height_fit": f,
-                         "flat_top": fit.direct_a_crit(a, [r[keys["flat_top"]] for r in sel]),
-                         "runout_fit": fit.power_law(a, [r[keys["runout"]] for r in sel], ac)}
+        for values, every in group_rows([r for r in rows if r["friction"] == mu], by):
+            values = {"material.friction": mu, **values}
+            key = _fmt(mu) if not by else member_name(values)
+            sel = [r for r in every if r["arrested"]]
+            a = [r[keys["a"]] for r in sel]
+            n_a = len({round(x, 9) for x in a})
+            targets = _targets(every, keys["a"])
+            entry = {"friction": mu, "values": values, "label": label_of(values), "members": len(sel),
+                     "aspect_ratios": n_a, "caveat": None,
+                     "not_arrested": [r["name"] for r in every if not r["arrested"]]}
+            if targets < MIN_ASPECT_RATIOS:
+                entry.update(a_fit=False, no_fit=(
+                    f"{entry['label']}: the members were built at {targets} aspect ratio"
+                    f"{'s' if targets != 1 else ''}; fits in a need {MIN_ASPECT_RATIOS}"),
+                    height_fit={"n_points": len(sel), "a_crit": None, "b": None, "c": None},
+                    flat_top=None, runout_fit={"b": None, "c": None, "n_points": len(sel)})
+                out[key] = entry
+                continue
+            f = fit.fit_piecewise(a, [r[keys["height"]] for r in sel])
+            ac = f["a_crit"] if f["a_crit"] is not None else 0.0
+            if f["a_crit"] is not None and n_a < FEW_ASPECT_RATIOS:
+                entry["caveat"] = (
+                    f"{_caveat_label(entry, by)}: a_crit and b from {len(sel)} members at {n_a} aspect ratios "
+                    f"(fewer than {FEW_ASPECT_RATIOS}; {f.get('n_boot', 0)} of {f.get('n_boot_drawn', 0)} "
+                    f"bootstrap resamplings had the 3 distinct a a fit needs): take them as rough; add aspect "
+                    f"ratios around a_crit (or seeds) for a fit to quote")
+            elif f["a_crit"] is None:
+                entry["caveat"] = (f"{_caveat_label(entry, by)}: {len(sel)} arrested members, too few for "
+                                   f"the fit (it needs 3); add aspect ratios")
+            entry.update(a_fit=True, height_fit=f,
+                         flat_top=fit.direct_a_crit(a, [r[keys["flat_top"]] for r in sel]),
+                         runout_fit=fit.power_law(a, [r[keys["runout"]] for r in sel], ac))
+            out[key] = entry
     return out
 
 
+def _caveat_label(entry: dict, by) -> str:
+    return f"mu = {_fmt(entry['friction'])}" if not by else entry["label"]
+
+
+def _interval(xs: list) -> dict:
+    """Mean, standard deviation, the half-width of the 95 % Student-t interval of the mean
+    (None from one value), min, max and n of the finite values ``xs``."""
+    xs = [float(x) for x in xs if x is not None and math.isfinite(float(x))]
+    n = len(xs)
+    if not n:
+        return {"mean": None, "sd": None, "ci95": None, "min": None, "max": None, "n": 0}
+    mean = sum(xs) / n
+    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (n - 1)) if n > 1 else None
+    t = T95[max(k for k in T95 if k <= n - 1)] if 1 < n <= 31 else 1.96
+    return {"mean": mean, "sd": sd, "ci95": t * sd / math.sqrt(n) if sd is not None else None,
+            "min": min(xs), "max": max(xs), "n": n}
+
+
+def summarise(rows: list, by) -> list:
+    """One entry per setting of the varied keys ``by`` (varied_keys: every axis but the
+    seed): the members, how many arrested, and for each SUMMARY_QUANTITIES its statistics
+    over the arrested members (the seeds; _interval). A member that did not arrest has no
+    deposit to average and is named in ``not_arrested``."""
+    out = []
+    for values, grp in group_rows(rows, by):
+        sel = [r for r in grp if r["arrested"]]
+        entry = {"values": values, "label": label_of(values) or "all members", "members": len(grp),
+                 "arrested": len(sel), "not_arrested": [r["name"] for r in grp if not r["arrested"]],
+                 "seeds": sorted({r.get("seed") for r in grp}, key=_sortable)}
+        for q in SUMMARY_QUANTITIES:
+            if q == "loose_fraction":
+                xs = [r["loose_particles"] / r["n_particles"] for r in sel
+                      if r.get("loose_particles") is not None and r.get("n_particles")]
+            else:
+                xs = [r.get(q) for r in sel]
+            entry[q] = _interval(xs)
+        out.append(entry)
+    return out
+
+
+def summary_table(summary: list, by) -> str:
+    """The summary as CSV text: the setting, the counts, mean / ci95 / sd / n of each quantity."""
+    cols = list(by) + ["members", "arrested"] + [f"{q}_{s}" for q in SUMMARY_QUANTITIES
+                                                  for s in ("mean", "ci95", "sd", "n")]
+    table = io.StringIO(newline="")
+    w = csv.writer(table)
+    w.writerow(cols)
+    for e in summary:
+        w.writerow([e["values"].get(k) for k in by] + [e["members"], e["arrested"]]
+                   + ["" if e[q][s] is None else e[q][s] for q in SUMMARY_QUANTITIES
+                      for s in ("mean", "ci95", "sd", "n")])
+    return table.getvalue()
+
+
 def write_results(sw: Sweep, figures: bool = True) -> dict:
-    """results.csv, results.json (rows, fits, unfinished members) and Figures 3 and 4 in the
-    sweep's output folder; returns the JSON document."""
+    """results.csv, results.json (rows, fits, summary, unfinished members), summary.csv (seed
+    means and intervals per setting of the varied axes), the figure of those against the
+    varied axes (fig_axes) and, where a varies, Figures 3 and 4 in the sweep's output folder;
+    returns the JSON document."""
     rows, missing = collect(sw)
     varied = [k for k in sw.axes if k not in TABLE_COLUMNS]
     cols = ["name"] + varied + TABLE_COLUMNS[1:]
@@ -771,24 +895,38 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
     w.writeheader()
     for r in rows:
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
+    by = varied_keys(sw.axes)
+    fit_by = [k for k in by if k not in ("material.friction", A_KEY)]
     measures = measures_of(rows)
-    fits = analyse(rows, measures) if rows else {}
+    fits = analyse(rows, measures, fit_by) if rows else {}
+    summary = summarise(rows, by) if rows else []
     cpu = sum((r.get("wall_seconds") or 0.0) + (r.get("prepare_wall_seconds") or 0.0) for r in rows)
     warnings = [f"{r['name']}: {w}" for r in rows for w in r.get("warnings") or []]
     warnings += [f["caveat"] for f in fits.values() if f.get("caveat")]
     doc = {"sweep": sw.name, "source": str(sw.source), "members": len(sw.members),
            "finished": len(rows), "unfinished": missing, "columns": cols, "rows": rows,
            "measures": measures, "measure_keys": MEASURES[measures], "fits": fits,
+           "varied": by, "summary": summary,
            "member_seconds_total": cpu, "flat_top_tolerance_d": FLAT_TOP_TOLERANCE,
            "flat_top_fraction": FLAT_TOP_FRACTION, "warnings": warnings, "figures": []}
     if measures == "surface":   # the classic estimators too, to compare with earlier tables
-        doc["fits_classic"] = analyse(rows, "classic")
+        doc["fits_classic"] = analyse(rows, "classic", fit_by)
     if figures and rows:
-        from granucol.analysis.plotting import figure_height, figure_spread
+        from granucol.analysis.plotting import figure_axes, figure_height, figure_spread
         keys = MEASURES[measures]
-        doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height", keys)]
-        doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread", keys)]
+        for values, grp in group_rows(rows, fit_by):
+            for r in grp:   # the legend's name of each member's setting (friction and fit_by)
+                r["group"] = label_of({"material.friction": r["friction"], **values})
+        if _targets(rows, keys["a"]) >= 2:   # Figures 3 and 4 are against a
+            doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height", keys)]
+            doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread", keys)]
+        if by:
+            doc["figures"] += [str(p) for p in figure_axes(summary, by, sw.output / "fig_axes",
+                                                           title=f"sweep {sw.name}")]
+        for r in rows:
+            r.pop("group", None)
     write_atomic(sw.output / "results.csv", table.getvalue())
+    write_atomic(sw.output / "summary.csv", summary_table(summary, by))
     write_atomic(sw.output / "results.json", json.dumps(doc, indent=1, default=str))
     return doc
 
@@ -797,20 +935,45 @@ def _g(v) -> str:
     return "-" if v is None else f"{v:.3g}"
 
 
+def _mean_ci(s: dict) -> str:
+    if s["mean"] is None:
+        return "-"
+    return f"{s['mean']:.3g}" + (f" ± {s['ci95']:.2g}" if s["ci95"] is not None else "")
+
+
+SUMMARY_PRINTED = ("final_height", "final_spread", "runout", "loose_fraction", "arrest_time")
+
+
 def format_summary(doc: dict) -> str:
     lines = [f"sweep {doc['sweep']}: {doc['finished']}/{doc['members']} members finished"]
+    no_fit = [f for f in doc["fits"].values() if f.get("a_fit") is False]
+    if no_fit:
+        lines.append(f"  no fit in a: {no_fit[0]['no_fit']}" + (
+            f" (and {len(no_fit) - 1} more settings)" if len(no_fit) > 1 else ""))
     for key, f in doc["fits"].items():
+        if f.get("a_fit") is False:
+            continue
+        name = f"mu = {key}" if "label" not in f or key == _fmt(f["friction"]) else f["label"]
         h = f["height_fit"]
         if h["a_crit"] is None:
-            lines.append(f"  mu = {key}: {f['members']} members, too few for the fit")
+            lines.append(f"  {name}: {f['members']} members, too few for the fit")
             continue
         pm = lambda v, s: f"{v:.3g}" + (f" +/- {s:.2g}" if s is not None else "")  # noqa: E731
         ft = f["flat_top"]
         rough = " (rough: few aspect ratios, see the warning)" if f.get("caveat") else ""
-        lines.append(f"  mu = {key}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}{rough}, "
+        lines.append(f"  {name}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}{rough}, "
                      f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
                      f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}"
                      + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
+    summary = doc.get("summary") or []
+    if summary and doc.get("varied"):
+        heads = ["setting", "arrested"] + [SUMMARY_QUANTITIES[q] for q in SUMMARY_PRINTED]
+        body = [[e["label"], f"{e['arrested']}/{e['members']}"] + [_mean_ci(e[q]) for q in SUMMARY_PRINTED]
+                for e in summary]
+        widths = [max(len(str(x)) for x in col) for col in zip(heads, *body)]
+        lines.append("  seed means ± 95 % interval (Student t over the arrested members; summary.csv):")
+        for row in [heads] + body:
+            lines.append("    " + "  ".join(str(x).ljust(wd) for x, wd in zip(row, widths)).rstrip())
     failed = [m for m in doc["unfinished"] if m["why"] not in TO_RUN]
     for m in failed:
         lines.append(f"  failed: {m['name']} ({m['why']})")
