@@ -122,11 +122,85 @@ def measure_deposit(pos, radius, vel=None, omega=None, mass=None, mask=None,
                    kinetic_per_disk=ke)
 
 
-def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "") -> list:
+def pile_mask(pos, radius, mask, contact_gap: float = CONTACT_GAP) -> np.ndarray:
+    """Boolean [N]: the pile the deposit ``mask`` belongs to, the gap-connected cluster of all
+    disks, moving or not, that holds the most deposit disks; the deposit itself when it is
+    empty. Its disks outside the deposit touch it and still move: a creeping flank (a roller
+    that has left is not connected)."""
+    if not mask.any():
+        return mask.copy()
+    _, _, _, pi, pj = neighbor_list(np.ascontiguousarray(pos), radius, contact_gap)
+    labels = cluster_labels(pi, pj, pos.shape[0])
+    return labels == int(np.argmax(np.bincount(labels[mask])))
+
+
+def _extent(pos, radius, sel) -> tuple:
+    if not sel.any():
+        return math.nan, math.nan
+    return float(-(pos[sel, 0] - radius[sel]).min()), float((pos[sel, 0] + radius[sel]).max())
+
+
+def arrest_record(pos, radius, vel, omega, mass) -> dict:
+    """What an arrest check keeps of the deposit at one check (JSON-able: checkpoints keep the
+    last one): Deposit.as_dict, its members as hex of the packed mask (``members``), and the
+    pile's (pile_mask) size and left and right extents (d)."""
+    mask = deposit_mask(pos, radius, vel, omega)
+    dep = measure_deposit(pos, radius, vel, omega, mass, mask)
+    pile = pile_mask(pos, radius, mask)
+    left, right = _extent(pos, radius, pile)
+    return dict(dep.as_dict(), members=np.packbits(mask).tobytes().hex(), n_pile=int(pile.sum()),
+                pile_left=left, pile_right=right)
+
+
+def members_of(record: dict, n: int) -> np.ndarray:
+    """The deposit mask [n] an arrest_record keeps."""
+    return np.unpackbits(np.frombuffer(bytes.fromhex(record["members"]), np.uint8), count=n).astype(bool)
+
+
+def quiet_interval(prev: dict, now: dict, n: int, kinetic: float, extent: float, min_deposit: float) -> bool:
+    """Whether the interval between two arrest checks (arrest_record) was quiet: the deposit's
+    mean kinetic energy per disk below ``kinetic`` (m g d), its centre height, spread and left
+    and right extents each changed by less than ``extent`` (d), at most
+    max(1, n/1000) disks joined or left it (the members themselves, not their count), and it
+    holds at least ``min_deposit`` of the n disks. A record without members (a checkpoint of
+    a version before them) is never quiet."""
+    if "members" not in prev or "members" not in now or not now["n_deposit"]:
+        return False
+    changed = int(np.count_nonzero(members_of(prev, n) ^ members_of(now, n)))
+    return bool(now["kinetic_per_disk"] < kinetic
+                and abs(now["height"] - prev["height"]) < extent
+                and abs(now["spread"] - prev["spread"]) < extent
+                and abs(now["spread_left"] - prev["spread_left"]) < extent
+                and abs(now["spread_right"] - prev["spread_right"]) < extent
+                and changed <= max(1, n // 1000)
+                and now["n_deposit"] >= min_deposit * n)
+
+
+def creeping(pos, radius, vel, omega, mask) -> dict:
+    """The deposit's creeping flank: the disks of its pile (pile_mask) outside it, moving
+    while they touch it. Returns {'n' (disks), 'max_speed' (sqrt(g d)), 'left', 'right'
+    (the pile's extents, d, nan without deposit)}."""
+    pile = pile_mask(pos, radius, mask)
+    flank = pile & ~mask
+    speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(omega) * radius
+    left, right = _extent(pos, radius, pile)
+    return {"n": int(flank.sum()), "max_speed": float(speed[flank].max()) if flank.any() else 0.0,
+            "left": left, "right": right}
+
+
+def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "", creep: dict = None) -> list:
     """What a report (and the run's log) should warn about in a deposit, each with what to do:
-    a large share of loose disks, a deposit narrower than the column."""
+    a creeping flank (``creep``, from creeping), a large share of loose disks, a deposit
+    narrower than the column."""
     pre = f"{where}: " if where else ""
     out = []
+    if creep and creep["n"] > max(1, n // 1000) and dep.n_deposit:
+        out.append(f"{pre}a flank still creeping: {creep['n']} disks touching the deposit still move (up to "
+                   f"{creep['max_speed']:.2g} sqrt(g d)); its pile reaches -{creep['left'] / r0:.2f} / "
+                   f"+{creep['right'] / r0:.2f} R0 against the deposit's -{dep.spread_left / r0:.2f} / "
+                   f"+{dep.spread_right / r0:.2f} R0: H_f and R_f describe the part at rest (the flank is drawn "
+                   f"hollow in 'granucol plot'); to follow it until it settles, raise run.arrest_checks "
+                   f"and run.max_time")
     if dep.n_deposit == 0:
         return [f"{pre}no deposit: no disk is at rest; the column broke up into rolling disks "
                 f"(look at it with 'granucol plot'); use more disks (column.n_particles) or a longer run.max_time"]
@@ -325,7 +399,8 @@ def report(run) -> dict:
                    + final["dissipated_rolling"]) / e0
     ek_series = en["kinetic_energy"] / e0
     peak = int(np.argmax(ek_series))
-    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0)
+    creep = creeping(pos, state.radius, state.vel, state.omega, mask)
+    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0, creep=creep)
     if not attrs["arrested"]:
         warnings.append(f"not arrested by t* = {state.time:.1f}: the deposit may still move; raise run.max_time "
                         f"and run again (--overwrite)")
@@ -352,6 +427,7 @@ def report(run) -> dict:
         "flank_angle_deg": {"left": flank["left"], "right": flank["right"], "mean": flank["mean"]},
         "heap_height": flank["height"] / r0,
         "loose_particles": dep.n_loose,
+        "creeping_particles": creep["n"],
         "arrested": bool(attrs["arrested"]),
         "arrest_time": float(attrs["arrest_time"]) if attrs["arrested"] else None,
         "end_time": float(state.time),

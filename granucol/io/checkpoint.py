@@ -130,6 +130,8 @@ class ResumeState:
     dep: dict = None                   # collapse: the deposit at the previous arrest check
     time: float = 0.0                  # collapse: t* of that check
     arrest_time: float = math.nan      # collapse: t* of arrest (nan until arrested)
+    quiet_checks: int = 0              # collapse: consecutive quiet arrest-check intervals so far
+    quiet_start: float = math.nan      # collapse: t* of the check that began them
     e_start_potential: float = math.nan   # collapse: potential energy at t* = 0 (m g d)
 
     def to_json(self) -> str:

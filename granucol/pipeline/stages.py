@@ -8,13 +8,19 @@ log, stored in the run file (granucol/log), in every checkpoint and in a failed 
 * prepared (at rest): at a check every ``prepare.check_interval``, the mean kinetic energy
   (translational + rotational) per disk is below ``prepare.rest_kinetic_energy`` and the
   column height changed by less than ``prepare.rest_height_change`` since the last check.
-* arrested: at a check every ``run.arrest_window``, the deposit (the largest connected
-  cluster of resting disks, see analysis.py) has a mean kinetic energy per disk below
-  ``run.arrest_kinetic_energy``, its centre height and spread each changed by less than
-  ``run.arrest_extent_change`` since the previous check, and it gained or lost at most
-  max(1, N/1000) disks, and it holds at least ``run.arrest_min_deposit`` (default half) of
-  the disks (else a few disks resting for a moment early in the collapse would pass); the arrest time is that previous check. Loose disks still rolling
-  do not hold the run open. Otherwise the run ends at ``run.max_time``.
+* arrested: checks every ``run.arrest_window``; an interval between two checks is quiet
+  (analysis.quiet_interval) when the deposit (the largest connected cluster of resting
+  disks, see analysis.py) has a mean kinetic energy per disk below
+  ``run.arrest_kinetic_energy``, its centre height, spread and left and right extents each
+  changed by less than ``run.arrest_extent_change``, at most max(1, N/1000) disks joined or
+  left it (its members, not their count: a flank whose disks stop and start swaps members
+  at a steady count), and it holds at least ``run.arrest_min_deposit`` (default half) of the
+  disks (else a few disks resting for a moment early in the collapse would pass). The run
+  is arrested after ``run.arrest_checks`` (3) consecutive quiet intervals, at the check that
+  began them (one quiet interval can be a creeping flank pausing). Loose disks do not hold
+  the run open; those still moving while they touch the deposit (a creeping flank: the pile,
+  analysis.pile_mask, beyond the deposit) are logged at each check and reported at the end.
+  Otherwise the run ends at ``run.max_time``.
 
 Structure: a stage (``_Prepare``, ``_Collapse``) declares its output, its starting state,
 its checks and step limit, and what it writes at the end; one driver, ``run_stage``, owns
@@ -656,24 +662,27 @@ class _Collapse(_Stage):
         cfg, state, memo, n = self.cfg, run.sim.state, run.memo, run.sim.state.n
 
         def arrested():
-            dep = analysis.measure_deposit(analysis.above_floor(state.pos, state.floor_top), state.radius,
-                                           state.vel, state.omega, state.mass)
+            rec = analysis.arrest_record(analysis.above_floor(state.pos, state.floor_top), state.radius,
+                                         state.vel, state.omega, state.mass)
             prev, prev_time = memo.dep, memo.time
-            memo.dep, memo.time = dep.as_dict(), state.time
+            memo.dep, memo.time = rec, state.time
             if prev is None:
                 return False
-            tol = cfg.run.arrest_extent_change
-            quiet_now = (dep.kinetic_per_disk < cfg.run.arrest_kinetic_energy
-                         and abs(dep.height - prev["height"]) < tol and abs(dep.spread - prev["spread"]) < tol
-                         and abs(dep.n_deposit - prev["n_deposit"]) <= max(1, n // 1000)
-                         and dep.n_deposit >= cfg.run.arrest_min_deposit * n)
-            if quiet_now:
-                memo.arrest_time = prev_time
+            quiet_now = analysis.quiet_interval(prev, rec, n, cfg.run.arrest_kinetic_energy,
+                                                cfg.run.arrest_extent_change, cfg.run.arrest_min_deposit)
+            memo.quiet_checks = memo.quiet_checks + 1 if quiet_now else 0
+            if memo.quiet_checks == 1:
+                memo.quiet_start = prev_time
+            done = memo.quiet_checks >= cfg.run.arrest_checks
+            if done:
+                memo.arrest_time = memo.quiet_start
             self.rep.detail(f"check t* = {state.time:.2f}: " + (
-                f"deposit {dep.n_deposit} disks, E_kin/N = {dep.kinetic_per_disk:.3g} m g d, "
-                f"H_f = {dep.height:.3f} d, R_f = {dep.spread:.3f} d" if dep.n_deposit
-                else "no disk at rest yet") + (" -> arrested" if quiet_now else ""))
-            return quiet_now
+                f"deposit {rec['n_deposit']} disks (pile {rec['n_pile']}), E_kin/N = "
+                f"{rec['kinetic_per_disk']:.3g} m g d, H_f = {rec['height']:.3f} d, R_f = {rec['spread']:.3f} d"
+                if rec["n_deposit"] else "no disk at rest yet")
+                + (f", quiet {memo.quiet_checks}/{cfg.run.arrest_checks}" if quiet_now else "")
+                + (" -> arrested" if done else ""))
+            return done
         return [(cfg.run.arrest_window, arrested)]
 
     def end(self, run, done):
@@ -684,10 +693,12 @@ class _Collapse(_Stage):
                    "initial_potential_energy": memo.e_start_potential,
                    "wall_seconds": wall, "rebuilds": sim.rebuilds, "steps": state.step,
                    "max_overlap_radius": peak, "max_overlap": peak_d}
-        dep = analysis.measure_deposit(analysis.above_floor(state.pos, state.floor_top), state.radius,
-                                       state.vel, state.omega, state.mass)
+        pos = analysis.above_floor(state.pos, state.floor_top)
+        mask = analysis.deposit_mask(pos, state.radius, state.vel, state.omega)
+        dep = analysis.measure_deposit(pos, state.radius, state.vel, state.omega, state.mass, mask)
+        creep = analysis.creeping(pos, state.radius, state.vel, state.omega, mask)
         say = [f"warning: {text}" for text in   # about the result: --quiet keeps it to the log
-               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out))]
+               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out), creep)]
         status = (f"arrested at t* = {memo.arrest_time:.1f}" if done
                   else f"not arrested by t* = {state.time:.1f} (run.max_time)")
         say.append(f"{status}; {wall:.1f} s; largest overlap {peak_d:.3g} d ({peak:.3g} of the "
