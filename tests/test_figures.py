@@ -20,11 +20,11 @@ def _share(png, colour, tol=12):
                                            (".svg", b"<?xml")])
 def test_plot_format_follows_the_suffix(tiny_run, tmp_path, capsys, suffix, magic):
     out = tmp_path / f"fig{suffix}"
-    assert main(["plot", str(tiny_run / "tiny.h5"), "--times", "0,10,40", "-o", str(out)]) == 0
+    assert main(["plot", str(tiny_run / "tiny.h5"), "--times", "0,10,80", "-o", str(out)]) == 0
     assert out.read_bytes()[:len(magic)] == magic
     cap = capsys.readouterr()
     assert f"figure: {out}" in cap.out
-    assert "t* = 40 is outside the stored frames" in cap.err   # the run ends near t* = 33
+    assert "t* = 80 is outside the stored frames" in cap.err   # the run ends by run.max_time = 60
 
 
 def test_plot_draws_stripes_floor_and_true_radii(tiny_run, tmp_path, capsys):

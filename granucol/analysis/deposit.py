@@ -373,6 +373,48 @@ def _direct_line(e: dict) -> tuple:
             f"{e['dissipated_direct']:.4f} ({parts} + {e['dissipated_rolling']:.4f})")
 
 
+def physics_of(prm: dict) -> dict:
+    """Every option that shapes the physics of a run, from its run-file parameters (files
+    written before an option existed read as its default): the frictions (disk-disk and at
+    floor and walls), the rolling resistances, the contact laws, the floor and the
+    preparation (``random``: settled by prepare; ``file``: a packing file)."""
+    return {"friction": float(prm["friction"]),
+            "wall_friction": float(prm.get("wall_friction", prm["friction"])),
+            "rolling_friction": float(prm.get("rolling_friction", 0.0)),
+            "wall_rolling_friction": float(prm.get("wall_rolling_friction", 0.0)),
+            "restitution": float(prm["restitution"]),
+            "normal_law": str(prm.get("normal_law", "walton_braun")),
+            "tangential_law": str(prm.get("tangential_law", "cundall_strack")),
+            "floor": str(prm.get("floor_kind", "flat")),
+            "preparation": str(prm.get("packing", "random"))}
+
+
+def physics_line(prm: dict) -> str:
+    """physics_of in one line: 'mu = 0.5 (walls 0.5), mu_r = 0.1 (walls 0.1), eps = 0.75,
+    walton_braun / cundall_strack, flat floor, random packing'."""
+    p = physics_of(prm)
+    return (f"mu = {p['friction']:.3g} (walls {p['wall_friction']:.3g}), mu_r = {p['rolling_friction']:.3g} "
+            f"(walls {p['wall_rolling_friction']:.3g}), eps = {p['restitution']:.3g}, "
+            f"{p['normal_law']} / {p['tangential_law']}, {p['floor']} floor, {p['preparation']} packing")
+
+
+def title_of(prm: dict) -> str:
+    """A figure's title: a, N and every physics option (physics_of), short."""
+    p = physics_of(prm)
+    parts = [f"a = {prm['aspect_ratio']:.2f}", f"N = {prm['n_particles']}", f"μ = {p['friction']:.2g}"]
+    if p["wall_friction"] != p["friction"]:
+        parts.append(f"μ walls = {p['wall_friction']:.2g}")
+    parts.append(f"μr = {p['rolling_friction']:.2g}")
+    if p["wall_rolling_friction"] != p["rolling_friction"]:
+        parts.append(f"μr walls = {p['wall_rolling_friction']:.2g}")
+    parts.append(f"{p['floor']} floor")
+    if (p["normal_law"], p["tangential_law"]) != ("walton_braun", "cundall_strack"):
+        parts.append(f"{p['normal_law']} / {p['tangential_law']}")
+    if p["preparation"] != "random":
+        parts.append(f"{p['preparation']} packing")
+    return ", ".join(parts)
+
+
 def report(run) -> dict:
     """The analysis of a finished collapse run (a runfile.RunFile), as a plain dict."""
     if run.stage != "collapse":
@@ -456,6 +498,7 @@ def report(run) -> dict:
         "max_overlap_radius": None if run_peak is None else float(attrs["max_overlap_radius"]),
         "max_overlap_final": final_overlap(state),
         "overlaps_in": "d (max_overlap_radius: of the smaller radius, the measure a run stops at 0.2)",
+        "physics": physics_of(prm),
         "packing": prm.get("packing", "random"),
         "packing_file": prm.get("packing_file"),
         "floor": prm.get("floor_kind", "flat"),
@@ -474,6 +517,7 @@ def format_report(rep: dict) -> str:
         ("disks N", f"{rep['n_particles']}"),
         ("aspect ratio a = H0/R0", f"{rep['aspect_ratio']:.3f}"),
         ("friction mu / restitution eps", f"{rep['friction']:.3g} / {rep['restitution']:.3g}"),
+        *_physics_rows(rep),
         ("final height H_f/R0 (centre)", f"{rep['final_height']:.3f}"),
         (f"surface heights H0, H_f /R0 (|x| <= {rep['surface_window_d']:g} d)",
          f"{rep['initial_height_surface']:.3f}, {rep['final_height_surface']:.3f}  (H_f/H0 = {rep['height_ratio_surface']:.3f})"),
@@ -496,6 +540,18 @@ def format_report(rep: dict) -> str:
         rows.insert(2, ("floor (heights from its top)", f"{rep['floor']}, top at y = {rep['floor_top_d']:g} d"))
     w = max(len(k) for k, _ in rows)
     return "\n".join([f"{k:<{w}}  {v}" for k, v in rows] + [f"warning: {t}" for t in rep.get("warnings", [])])
+
+
+def _physics_rows(rep: dict) -> list:
+    """The table's rows of the physics options beyond mu and eps (reports from before
+    ``physics`` have none)."""
+    p = rep.get("physics")
+    if not p:
+        return []
+    return [("rolling friction mu_r, disks / walls", f"{p['rolling_friction']:.3g} / {p['wall_rolling_friction']:.3g}"),
+            ("wall friction, floor kind", f"{p['wall_friction']:.3g}, {p['floor']}"),
+            ("contact laws (normal / tangential)", f"{p['normal_law']} / {p['tangential_law']}"),
+            ("preparation", p["preparation"])]
 
 
 def _flanks(rep: dict) -> str:
@@ -542,8 +598,7 @@ def run_summary(run) -> str:
         ("disks", f"N = {prm['n_particles']}, a = H0/R0 = {prm.get('aspect_ratio', math.nan):.3f} "
                   f"(H0 = {h0:.2f} d, R0 = {r0:.2f} d), {stripes} tracer stripes"),
         ("frames", f"{n_frames}, t* = {ft[0]:.1f} .. {ft[-1]:.1f} (every {step_t:.3g})"),
-        ("physics", f"mu = {prm['friction']:.3g} (walls {prm['wall_friction']:.3g}), "
-                    f"eps = {prm['restitution']:.3g}, kL* = {prm['kappa_loading']:.3g}, "
+        ("physics", f"{physics_line(prm)}, kL* = {prm['kappa_loading']:.3g}, "
                     f"kU* = {prm['kappa_unloading']:.3g}, seed {prm['seed']}"),
         ("log", f"{len(run.log())} lines (granucol info --log)"),
     ]

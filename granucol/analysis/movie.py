@@ -86,7 +86,8 @@ def write_movie(run, out, color: str = "stripe", fps: float = 15.0, every: int =
     if colours.mappable is not None:
         fig.colorbar(colours.mappable, ax=ax, label=colours.label, shrink=0.8)
     prm = run.parameters
-    ax.set_title(f"a = {prm['aspect_ratio']:.2f}, N = {prm['n_particles']}, mu = {prm['friction']:.2g}")
+    from granucol.analysis.deposit import title_of
+    ax.set_title(title_of(prm))
     label = ax.text(0.01, 0.95, "", transform=ax.transAxes, va="top", family="monospace")
 
     def update(k):

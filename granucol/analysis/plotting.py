@@ -152,15 +152,18 @@ def figure_snapshots(run, path: Path, frames=None, color: str = "stripe", dpi: i
         ax.set_ylim(-0.05 * ymax, 1.05 * ymax)
         mark_cropped(ax, f["pos"], f["radius"], r0, 1.05 * xmax, 1.05 * ymax)
         if run.stage == "collapse" and index == last:
-            draw_height_spread(ax, f, r0)
+            draw_height_spread(ax, f, r0, floor_top(run.parameters))
         ax.set_ylabel("y / R0")
         ax.set_title(f"t* = {f['time']:.1f}", loc="left", fontsize="medium")
     axes[-1, 0].set_xlabel("x / R0")
+    key = legend_key(colours.mode, run.stage == "collapse", bool(run.glued()[1].size))
+    fig.legend(*zip(*key), loc="outside lower center", ncol=min(len(key), 4), fontsize="x-small",
+               frameon=False)
     if colours.mappable is not None:
         fig.colorbar(colours.mappable, ax=axes[:, 0].tolist(), label=colours.label,
                      shrink=min(1.0, 0.9 / len(data) + 0.3))
-    a = run.parameters["aspect_ratio"]
-    fig.suptitle(f"a = {a:.2f}, N = {run.parameters['n_particles']}, mu = {run.parameters['friction']:.2g}")
+    from granucol.analysis.deposit import title_of
+    fig.suptitle(title_of(run.parameters))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
@@ -188,26 +191,61 @@ def mark_cropped(ax, pos, radius, r0, xlim, ylim) -> dict:
     return counts
 
 
-def draw_height_spread(ax, frame, r0):
+def legend_key(mode: str, collapse: bool, glued: bool) -> list:
+    """[(handle, label)] of what a snapshot figure draws: the stripe colours (colour mode
+    'stripe'), hollow disks (outside the deposit: rolling away or a creeping flank), the
+    glued floor's disks, the edge triangles of disks beyond the frame, and on the last frame
+    of a collapse H_f and the extents whose mean is R_f."""
+    from matplotlib.lines import Line2D
+    disk = dict(marker="o", ls="none", ms=7)
+    key = []
+    if mode == "stripe":
+        key += [(Line2D([], [], mfc=STRIPE_COLOURS[0], mec=STRIPE_COLOURS[0], **disk),
+                 "tracer stripes (alternating colours, bottom band first)"),
+                (Line2D([], [], mfc=STRIPE_COLOURS[1], mec=STRIPE_COLOURS[1], **disk), "")]
+    if collapse:
+        key.append((Line2D([], [], mfc="none", mec=STRIPE_COLOURS[0], **disk),
+                    "hollow: not in the deposit (rolling away, or a flank still creeping)"))
+    if glued:
+        key.append((Line2D([], [], mfc=GLUED_COLOUR, mec="0.35", **disk), "glued floor (fixed disks)"))
+    key.append((Line2D([], [], marker=">", color="0.35", ls="none", ms=5), "disk beyond the frame (at its height)"))
+    if collapse:
+        key += [(Line2D([], [], color="crimson", lw=1.5), "$H_f$ (last frame)"),
+                (Line2D([], [], color="crimson", lw=1.0, ls="--"), "deposit extents; $R_f$ their mean")]
+    return key
+
+
+def floor_top(prm) -> float:
+    from granucol.analysis.deposit import floor_top as top
+    return top(prm)
+
+
+def draw_height_spread(ax, frame, r0, top: float = 0.0):
     """H_f (a short line over the axis, 1 d either side) and the deposit's left and right
-    extents (whose mean is R_f) on the last frame, in R0 (analysis.measure_deposit)."""
-    from granucol.analysis.deposit import CENTRE_HALF_WIDTH, measure_deposit
-    dep = measure_deposit(frame["pos"], frame["radius"], frame["vel"], frame["omega"], frame["mass"])
+    extents (whose mean is R_f) on the last frame, in R0 (analysis.measure_deposit). H_f is
+    measured, as the report does, from the floor's top ``top`` (d: the glued row's top) and
+    drawn at that height above it."""
+    from granucol.analysis.deposit import CENTRE_HALF_WIDTH, above_floor, measure_deposit
+    dep = measure_deposit(above_floor(frame["pos"], top), frame["radius"], frame["vel"], frame["omega"],
+                          frame["mass"])
     if not dep.n_deposit:
         return
     w = 3 * CENTRE_HALF_WIDTH / r0
-    ax.plot([-w, w], [dep.height / r0] * 2, "-", color="crimson", lw=1.5,
-            label=f"H_f = {dep.height / r0:.2f} R0")
+    y = (top + dep.height) / r0
+    ax.plot([-w, w], [y] * 2, "-", color="crimson", lw=1.5, label=f"H_f = {dep.height / r0:.2f} R0")
     for x in (-dep.spread_left / r0, dep.spread_right / r0):
         ax.axvline(x, color="crimson", lw=1.0, ls="--", label=f"R_f = {dep.spread / r0:.2f} R0 (mean of the extents)")
-    ax.text(0.0, dep.height / r0, f" H_f = {dep.height / r0:.2f} R0", color="crimson", fontsize="x-small",
+    above = " above the row" if top else ""
+    ax.text(0.0, y, f" $H_f$ = {dep.height / r0:.2f} R0{above}", color="crimson", fontsize="x-small",
             ha="left", va="bottom")
-    ax.text(dep.spread_right / r0, 0.5 * dep.height / r0, f" R_f = {dep.spread / r0:.2f} R0",
+    ax.text(dep.spread_right / r0, 0.5 * y, f" $R_f$ = {dep.spread / r0:.2f} R0",
             color="crimson", fontsize="x-small", ha="left", va="center")
 
 
 def figure_energies(run, path: Path):
-    """Figure 2: E_p*, E_k* and E_diss* = 1 - E_p* - E_k* against t*."""
+    """Figure 2: E_p*, E_k*, E_rot* and E_diss* = 1 - E_p* - E_k* (the paper's balance, E_rot
+    inside it) against t*, and the losses booked in the kernels: hysteresis, friction and,
+    where it is not zero, rolling resistance, and their sum."""
     en = run.energies()
     e0 = float(run.attrs["initial_potential_energy"])
     t = en["time"]
@@ -215,17 +253,24 @@ def figure_energies(run, path: Path):
     ek = en["kinetic_energy"] / e0
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, ep, "-", label="$E_p^*$")
-    ax.plot(t, ek, "--", label="$E_k^*$")
+    ax.plot(t, ek, "--", label="$E_k^*$ (translation)")
+    ax.plot(t, en["rotational_energy"] / e0, "--", lw=1, label="$E_{rot}^*$")
     ax.plot(t, 1.0 - ep - ek, "-.", label="$E_{diss}^* = 1 - E_p^* - E_k^*$")
-    direct = (en["dissipated_hysteresis"] + en["dissipated_friction"]
-              + en["dissipated_rolling"]) / e0
-    ax.plot(t, direct, ":", color="grey", label="dissipated (direct)")
+    channels = [("dissipated_hysteresis", "lost: hysteresis"), ("dissipated_friction", "lost: sliding friction"),
+                ("dissipated_rolling", "lost: rolling resistance")]
+    direct = sum(en[k] for k, _ in channels) / e0
+    for (k, label), style in zip(channels, ((0, (1, 1)), (0, (3, 1, 1, 1)), (0, (5, 2)))):
+        if k == "dissipated_rolling" and not np.any(en[k]):
+            continue
+        ax.plot(t, en[k] / e0, ls=style, lw=1, label=label)
+    ax.plot(t, direct, ":", color="grey", label="lost, booked (sum of the above)")
     ax.set_xlabel("t*")
     ax.set_ylabel("E / E0")
     ax.set_ylim(-0.02, 1.05)
     # outside the axes, so that no curve is hidden (E_p runs along the top at first)
     ax.legend(frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    ax.set_title(f"a = {run.parameters['aspect_ratio']:.2f}")
+    from granucol.analysis.deposit import title_of
+    ax.set_title(title_of(run.parameters), fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
