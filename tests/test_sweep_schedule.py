@@ -44,3 +44,24 @@ def test_a_member_that_ran_with_another_config_is_refused(tmp_path):
     p.write_text(p.read_text().replace('[axes]', '[set]\n"run.max_time" = 30.0\n\n[axes]'))
     with pytest.raises(GranucolError, match=r"1 member\(s\) ran with another config.*a0.5"):
         sweep.write_members(sweep.load_sweep(p))
+
+
+def test_time_left_weighs_members_by_their_steps(tmp_path, monkeypatch):
+    """A member at the paper's stiffness and a third of the step (dt 6.4x shorter) costs about
+    6.4 times one at the defaults with as many disks: the time left counts its steps, not only
+    its disks, and the costliest member starts first."""
+    p = write_sweep(tmp_path, '"contact.stiffness" = [1.0e5, 6.91e5]\n"run.dt_fraction" = [0.05, 0.0166]\n')
+    sw = sweep.load_sweep(p)
+    cost = {m.name: m.cost for m in sw.members}
+    assert cost["kL691000_dt_fraction0.0166"] / cost["kL100000_dt_fraction0.05"] == pytest.approx(
+        (6.91e5 / 1e5) ** 0.5 * 0.05 / 0.0166, rel=1e-6)
+    started, lines = [], []
+    monkeypatch.setattr(sweep, "run_member", lambda toml, threads=1: started.append(toml) or
+                        {"name": os.path.basename(toml)[:-5], "status": "done",
+                         "seconds": 1e-3 * cost[os.path.basename(toml)[:-5]], "message": ""})
+    sweep.run_sweep(sw, workers=1, log=lines.append)
+    assert os.path.basename(started[0]) == "kL691000_dt_fraction0.0166.toml"
+    first = next(ln for ln in lines if ln.startswith("[1/4]"))
+    left = sum(cost.values()) - cost["kL691000_dt_fraction0.0166"]
+    from granucol.core.progress import format_duration
+    assert f"about {format_duration(1e-3 * left)} left" in first

@@ -95,7 +95,11 @@ TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio
                  "height_ratio_surface", "flat_top_surface", "final_spread_mass99", "runout_mass99",
                  "end_time", "max_overlap",
                  # the heap's flank angles (deg) and height (R0), analysis.deposit.flank_angles
-                 "flank_angle_deg_left", "flank_angle_deg_right", "flank_angle_deg_mean", "heap_height"]
+                 "flank_angle_deg_left", "flank_angle_deg_right", "flank_angle_deg_mean", "heap_height",
+                 # every option that shapes the physics (analysis.deposit.physics_of), and the flank
+                 "physics_wall_friction", "physics_rolling_friction", "physics_wall_rolling_friction",
+                 "physics_normal_law", "physics_tangential_law", "physics_floor", "physics_preparation",
+                 "creeping_particles"]
 FLAT_TOP_TOLERANCE = 1.0   # d: (classic) the centre kept its height when H0 - H_f is below this
 FLAT_TOP_FRACTION = 0.1    # (surface) the centre kept its height when it lost less than this of H0
 FEW_ASPECT_RATIOS = 6      # a fit of a_crit, b (and c) from fewer distinct a gets a caveat
@@ -124,6 +128,13 @@ class Member:
     toml: Path
     run: Path
     n_particles: int = 0   # N of the column (from the geometry), for the time estimate
+    dt: float = 1.0        # its time step (t*): a member's cost grows about as N / dt
+
+    @property
+    def cost(self) -> float:
+        """Disk-steps per t* (N / dt): what the schedule and the time estimate weigh a member
+        by, so that a column at the paper's stiffness (a shorter dt) counts for its steps."""
+        return max(self.n_particles, 1) / self.dt
 
     @property
     def report_path(self) -> Path:
@@ -388,9 +399,10 @@ def load_sweep(path, quick: bool = False, output=None) -> Sweep:
         if name in names:
             errors.append(f"{path}: members {values} and {names[name]} get the same name {name}")
         names[name] = values
-        from granucol.core.model import column_geometry
+        from granucol.core.model import column_geometry, model_parameters
         n = shared["n"] if shared is not None else column_geometry(built)[0]
-        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5", n))
+        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5", n,
+                                 model_parameters(built).dt))
     if errors:
         raise GranucolError("\n".join(errors))
     if shared is not None:
@@ -589,11 +601,11 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
     threads = threads or sw.threads_per_member
     write_members(sw)
     total = len(sw.members)
-    # the largest members first (a member's cost grows about as N), so that the last minutes
-    # are not one long member alone on one core while the other slots idle
+    # the costliest members first (a member's cost grows about as N / dt: Member.cost), so
+    # that the last minutes are not one long member alone on one core while the others idle
     trouble = {m.name: m.trouble() for m in sw.members}
     _set_aside_damaged(sw, trouble, log)
-    todo = sorted((m for m in sw.members if trouble[m.name]), key=lambda m: -m.n_particles)
+    todo = sorted((m for m in sw.members if trouble[m.name]), key=lambda m: -m.cost)
     skipped = [m.name for m in sw.members if not trouble[m.name]]
     result = {"done": [], "skipped": skipped, "failed": [], "interrupted": []}
     if not todo:
@@ -621,7 +633,7 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
     t0 = time.time()
     finished = len(skipped)
     durations = []
-    done_n, left_n = 0, sum(max(m.n_particles, 1) for m in todo)
+    done_n, left_n = 0.0, sum(m.cost for m in todo)
     try:
         with _Stop() as stop:
             futures = {executor.submit(run_member, str(m.toml), threads): m for m in todo}
@@ -642,10 +654,10 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
                         durations.append(r["seconds"])
                     left = total - finished - len(result["failed"]) - len(result["interrupted"])
                     if r["status"] == "done":
-                        done_n += max(m.n_particles, 1)
-                    left_n -= max(m.n_particles, 1)
-                    # time left: seconds per disk so far (a member's cost grows about as N)
-                    # times the disks still to run, shared among the slots
+                        done_n += m.cost
+                    left_n -= m.cost
+                    # time left: seconds per disk-step so far (Member.cost: N / dt) times
+                    # those still to run, shared among the slots
                     eta = sum(durations) / done_n * left_n / min(slots, max(left, 1)) if durations else math.nan
                     if r["status"] == "done":
                         log(f"[{finished}/{total}] {m.name}: done in {format_duration(r['seconds'])}; "
@@ -662,7 +674,7 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
                     pending = {f for f in pending if not f.cancelled()}
             if stop.signum:
                 name = signal.Signals(stop.signum).name
-                raise Interrupted(f"sweep interrupted by {name}: {finished}/{total} members finished; "
+                raise Interrupted(f"sweep stopped by {name}: {finished}/{total} members finished; "
                                   f"run the same command again to finish the rest", stop.signum)
     finally:
         if client is None:
