@@ -125,7 +125,8 @@ def test_sigint_and_sigterm_write_a_checkpoint_and_say_how_to_resume(reference, 
         p.send_signal(sig)
         _, err = p.communicate(timeout=120)
         assert p.returncode == 128 + sig, err
-        assert f"interrupted by {signal.Signals(sig).name}" in err and "--resume" in err
+        assert f"granucol: stopped by {signal.Signals(sig).name} at t* = " in err and "--resume" in err
+        assert "error" not in err
         assert err.count("\n") == 1 and "Traceback" not in err
         with RunFile(d / ckpt, checkpoint=True) as f:   # the log so far is in the checkpoint
             assert any(f"{signal.Signals(sig).name} received" in ln for ln in f.log())

@@ -15,7 +15,7 @@ import os
 import sys
 
 from granucol import __version__
-from granucol.errors import GranucolError, SimulationError
+from granucol.errors import GranucolError, Interrupted, SimulationError
 
 EXAMPLES = """examples:
   granucol prepare configs/quick.toml      settle the column (writes quick_prepared.h5)
@@ -65,7 +65,8 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except (GranucolError, SimulationError) as exc:
-        print(f"granucol: error: {exc}", file=sys.stderr)
+        # a requested stop (SIGINT, SIGTERM) is not an error: the checkpoint is written
+        print(f"granucol: {exc}" if isinstance(exc, Interrupted) else f"granucol: error: {exc}", file=sys.stderr)
         _exit_after_failed_write(exc.exit_status)
         return exc.exit_status
     except BrokenPipeError:   # output piped into a reader that stopped early (| head)

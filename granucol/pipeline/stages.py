@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import json
 import math
 import os
 import shutil
@@ -324,7 +325,7 @@ class _Session:
             self.last_wall = _time.monotonic()
         if signum:
             name = signal.Signals(signum).name
-            raise Interrupted(f"interrupted by {name} at t* = {self.save_time:.3f}: checkpoint written to "
+            raise Interrupted(f"stopped by {name} at t* = {self.save_time:.3f}: checkpoint written to "
                               f"{self.ckpt.path}; continue with {self.resume_hint}", signum)
 
     @property
@@ -421,6 +422,22 @@ def _read_packing(cfg: Config, out: Path, resume: bool):
     return load_packing(cfg)
 
 
+def _refusal(cfg: Config, path: Path, diff: list) -> str:
+    """Why a prepared file made with other settings is not collapsed, and the ways on, the
+    one that keeps the file first: a prepared file may be the packing other runs share, so
+    overwriting it is named last, as what it is."""
+    from granucol.pipeline.packing import PACKING_KEYS
+    src = cfg.source or "<config>"
+    rel = os.path.relpath(path, Path(cfg.source).parent) if cfg.source else str(path)
+    collapse_only = not any(k.startswith(PACKING_KEYS + ("floor.",)) for k in diff)
+    keep = (f"to collapse this packing with the new settings, name it in {src}: column.packing = \"file\" "
+            f"and column.packing_file = {json.dumps(rel)} (README, 'One packing, several collapses'); "
+            if collapse_only else "")
+    return (f"{path}: prepared with a different config ({', '.join(diff)} differ); {keep}"
+            f"to prepare a column of its own, give {src} another run.output; 'granucol prepare "
+            f"--overwrite {src}' replaces this file for every run that uses it")
+
+
 def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: bool = False) -> tuple[State, dict]:
     path = cfg.prepared_path
     if not path.exists():
@@ -443,9 +460,7 @@ def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: 
             raise GranucolError(f"{path}: a '{pf.stage}' file where a prepared column was expected")
         diff = config_differences(config_from_text(pf.config_text, source=str(path)), cfg, "physics")
         if diff:
-            raise GranucolError(
-                f"{path}: prepared with a different config ({', '.join(diff)} differ); "
-                f"run 'granucol prepare --overwrite {cfg.source}'")
+            raise GranucolError(_refusal(cfg, path, diff))
         return pf.state(), pf.parameters
 
 
