@@ -750,6 +750,11 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
     stage.before_preflight(out, resume)
     _preflight(cfg, out, overwrite, resume, stage.what, command)
     params = model_parameters(cfg)
+    from granucol.core.compiling import notice
+    from granucol.kernels.model import model_of
+    say = notice(model_of(params))
+    if say:   # a cold numba cache: the first progress line would come after about a minute
+        rep.message(say)
     ses = _Session(cfg, out, stage.name, command, params, rep)
     resumed = checkpoint.load(ses.ckpt.path, stage.name, cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:

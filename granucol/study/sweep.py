@@ -457,27 +457,39 @@ _LIVE_LOCK = threading.Lock()
 _STOPPING = threading.Event()   # set on SIGINT/SIGTERM: start no more members
 
 
+PARENT_ENV = "GRANUCOL_SWEEP_PARENT"   # the sweep's pid, given to each member process
+
+
 def _die_with_parent():
-    """In the member process: receive SIGTERM when the sweep process dies (Linux), so a
-    killed sweep leaves checkpoints rather than orphans."""
+    """In the member process, first thing: receive SIGTERM when the sweep process dies (Linux),
+    so a killed sweep leaves checkpoints rather than orphans; a member whose sweep died
+    before this (its parent is no longer the pid in PARENT_ENV) stops at once.
+
+    Done here, after exec, rather than in a preexec_fn: a preexec_fn makes subprocess fork
+    the whole sweep process, and numba's TBB threading layer, loaded in the sweep process,
+    then prints "Attempted to fork from a non-main thread" from its fork handler for every
+    member (members start from the threads of a pool). Without preexec_fn, subprocess starts
+    the member with vfork (or posix_spawn), which runs no fork handlers."""
+    want = os.environ.get(PARENT_ENV)
     try:
         import ctypes
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
     except Exception:   # pragma: no cover - not Linux
-        pass
+        return
+    if want and os.getppid() != int(want):
+        os.kill(os.getpid(), signal.SIGTERM)
 
 
 def run_member(toml: str, threads: int = 1) -> dict:
     """Run one member in a child process; returns {'name', 'status', 'seconds', 'message'}.
     status: 'done', 'failed' (the reason in message and <name>.failed) or 'interrupted'."""
     toml = Path(toml)
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), **{PARENT_ENV: str(os.getpid())})
     t0 = time.time()
     if _STOPPING.is_set():
         return {"name": toml.stem, "status": "interrupted", "seconds": 0.0, "message": "not started"}
     proc = subprocess.Popen([sys.executable, "-m", "granucol.study.sweep", str(toml)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_die_with_parent if os.name == "posix" else None)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     with _LIVE_LOCK:
         _LIVE.add(proc)
     try:
@@ -507,6 +519,8 @@ def member_main(argv=None) -> int:
     from granucol.pipeline.stages import collapse
     from granucol.io.lock import OutputLock
     argv = sys.argv[1:] if argv is None else argv
+    if os.environ.get(PARENT_ENV):
+        _die_with_parent()
     try:
         cfg = load_config(argv[0])
         # a member run twice (a Dask task resubmitted while its first run goes on) waits for

@@ -1,0 +1,90 @@
+"""What a new user meets first (issue 33): the compile notice on a cold cache, a refusal
+that keeps a shared packing, sweep members started without a fork of the sweep process."""
+import contextlib
+import io
+import shutil
+from types import SimpleNamespace
+
+import pytest
+
+from granucol.cli import main
+from granucol.core import compiling
+from granucol.kernels import step
+from granucol.study import sweep
+
+MODEL = SimpleNamespace(normal="walton_braun", tangential="cundall_strack", rolling="none", rolls=False)
+ROLLING = SimpleNamespace(normal="walton_braun", tangential="cundall_strack", rolling="rolling_spring", rolls=True)
+
+
+def test_cold_cache_is_told_from_numbas_index_files(tmp_path, monkeypatch):
+    monkeypatch.setattr(step, "_BUILT", {})
+    cache = tmp_path / "numba"
+    assert compiling.compile_seconds(MODEL, cache) == compiling.FIRST_SECONDS   # no cache at all
+    sub = cache / "kernels_0123"
+    sub.mkdir(parents=True)
+    (sub / "cells.build_neighbor_list-93.py311.nbi").write_text("")
+    assert compiling.compile_seconds(MODEL, cache) == compiling.MODEL_SECONDS   # shared kernels cached
+    (sub / "step._build.locals.compute_forces__walton_braun__cundall_strack-398.py311.nbi").write_text("")
+    assert compiling.compile_seconds(MODEL, cache) is None
+    assert compiling.compile_seconds(ROLLING, cache) == compiling.MODEL_SECONDS   # another model
+    monkeypatch.setattr(compiling, "_GIVEN", set())
+    text = compiling.notice(ROLLING, cache)
+    assert text.startswith("compiling the kernels of the walton_braun / cundall_strack / rolling_spring "
+                           f"model, about {compiling.MODEL_SECONDS} s, once")
+    assert compiling.notice(ROLLING, cache) is None   # once per process
+    monkeypatch.setattr(step, "_BUILT", {("walton_braun", "cundall_strack", "rolling_spring"): None})
+    monkeypatch.setattr(compiling, "_GIVEN", set())
+    assert compiling.notice(ROLLING, cache) is None   # built in this process already
+
+
+def _collapse(args):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        status = main(args)
+    return status, err.getvalue()
+
+
+def test_refusal_names_the_packing_route_and_notice_obeys_quiet(tiny_run, tmp_path, monkeypatch):
+    """Another friction than the prepared file's: the refusal names column.packing = "file"
+    first and says what --overwrite would replace; the compile notice comes before it, on
+    stderr, and not with --quiet."""
+    shutil.copy(tiny_run / "tiny_prepared.h5", tmp_path / "tiny_prepared.h5")
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text((tiny_run / "tiny.toml").read_text().replace("friction = 0.5", "friction = 0.3"))
+    monkeypatch.setattr(compiling, "compile_seconds", lambda model, cache_dir=None: 70)
+    monkeypatch.setattr(compiling, "_GIVEN", set())
+    status, err = _collapse(["collapse", str(cfg)])
+    assert status == 2
+    lines = err.strip().splitlines()
+    assert "compiling the kernels of the walton_braun / cundall_strack model, about 70 s, once" in lines[0]
+    refusal = lines[-1]
+    assert "material.friction" in refusal
+    assert 'column.packing = "file" and column.packing_file = "tiny_prepared.h5"' in refusal
+    assert refusal.index("column.packing") < refusal.index("--overwrite")
+    assert "replaces this file for every run that uses it" in refusal
+    monkeypatch.setattr(compiling, "_GIVEN", set())
+    status, err = _collapse(["collapse", str(cfg), "--quiet"])
+    assert status == 2 and "compiling" not in err
+
+
+def test_members_start_without_a_fork_of_the_sweep(tmp_path, monkeypatch):
+    """No preexec_fn (it forces a fork of the whole sweep process, from a pool thread: numba's
+    TBB layer warned for every member); the member sets its parent-death signal itself, told
+    the sweep's pid."""
+    seen = {}
+
+    class Popen:
+        def __init__(self, args, **kw):
+            seen.update(kw)
+            self.returncode = 0
+
+        def communicate(self):
+            return "", ""
+
+    monkeypatch.setattr(sweep.subprocess, "Popen", Popen)
+    toml = tmp_path / "m.toml"
+    toml.write_text("")
+    assert sweep.run_member(str(toml))["status"] == "done"
+    assert seen.get("preexec_fn") is None
+    import os
+    assert seen["env"][sweep.PARENT_ENV] == str(os.getpid())
