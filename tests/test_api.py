@@ -28,6 +28,9 @@ def test_readme_example_runs_as_written(tmp_path, monkeypatch):
         exec(compile(readme_example(), "README.md", "exec"), {})
     printed = out.getvalue()
     assert "120 disks," in printed and "H_f/R0 =" in printed
+    with granucol.open_run(tmp_path / "api.h5") as run:
+        warned = run.report()["warnings"]
+    assert warned and all(f"warning: {w}" in printed for w in warned)   # the example says why
     for name in ("api.h5", "api_prepared.h5", "api_snapshots.png", "api_energies.png"):
         assert (tmp_path / name).stat().st_size > 0
     with granucol.open_run(tmp_path / "api.h5") as run, RunFile(tmp_path / "api.h5") as raw:
@@ -60,3 +63,27 @@ def test_config_from_dict_is_the_file_config(tmp_path):
         granucol.load_config({"column": {"n_particle": 3}})
     with pytest.raises(GranucolError, match="a TOML file path or a dict"):
         granucol.load_config(42)
+
+
+def _backticked(paragraph: str) -> set:
+    return set(re.findall(r"`([a-z][a-z0-9_]*)`", paragraph))
+
+
+def test_readme_names_the_keys_the_report_and_final_deposit_have(tiny_run):
+    """Every key README's 'Analysis report' gives for the report and for final_deposit is one
+    they have (README once listed n_loose, a KeyError; the key is loose_particles)."""
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    gives = text[text.index("`granucol analyze run.h5 --json` gives"):]
+    gives = gives[:gives.index("\n\n")]
+    from granucol.analysis.deposit import final_deposit, report
+    with RunFile(tiny_run / "tiny.h5") as run:
+        rep = report(run)
+        dep = final_deposit(run)
+    values = {"flat", "glued", "null", "random", "file"}   # values named beside the keys
+    from granucol.io.export import flatten_report
+    known = set(rep) | set(rep["energy"]) | set(rep["physics"]) | set(flatten_report(rep)) | values
+    assert _backticked(gives) - known == set()
+    assert {"loose_particles", "creeping_particles", "physics"} <= _backticked(gives)
+    fd = text[text.index("final_deposit(RunFile(path))` returns"):]
+    fd = fd[:fd.index("\n\n")]
+    assert _backticked(fd) == set(dep)
