@@ -1,6 +1,7 @@
 """A sweep over anything but a: no fit in a, a summary (seed means and intervals) and a figure
 against the axes actually varied; members and legends named by every varied key."""
 import math
+import os
 import warnings
 
 import numpy as np
@@ -107,3 +108,38 @@ def test_power_law_through_one_a_is_none():
 
 def test_member_names_say_mu_r_and_floor():
     assert sweep.member_name({"contact.rolling_friction": 0.05, "floor.kind": "glued"}) == "mur0.05_floorglued"
+
+
+def test_sweep_over_mu_r_at_one_a_writes_no_a_fit_and_draws_against_mu_r(tiny_run, tmp_path, monkeypatch):
+    """write_results of a sweep over contact.rolling_friction at one a, two seeds (the members'
+    reports stand in for runs: a real report with R_f set per member): no fit in a, no Figures
+    3 and 4, a summary per mu_r and fig_axes drawn against it."""
+    import json
+    from granucol.analysis.deposit import report
+    from granucol.io.runfile import RunFile
+    (tmp_path / "base.toml").write_text((tiny_run / "tiny.toml").read_text())
+    p = tmp_path / "sw.toml"
+    p.write_text('[sweep]\nname = "mur"\nbase = "base.toml"\noutput = "out"\n[axes]\n'
+                 '"contact.rolling_friction" = [0.0, 0.05, 0.1, 0.2]\n"run.seed" = [1, 2]\n')
+    sw = sweep.load_sweep(p)
+    assert sorted(m.name for m in sw.members)[:2] == ["mur0.05_seed1", "mur0.05_seed2"]
+    with RunFile(tiny_run / "tiny.h5") as run:
+        base = report(run)
+    sweep.write_members(sw)
+    for m in sw.members:
+        mur, seed = m.values["contact.rolling_friction"], m.values["run.seed"]
+        rep = dict(base, final_spread=3.0 - 2.0 * mur + 0.05 * seed, arrested=True)
+        m.report_path.write_text(json.dumps(rep))
+    monkeypatch.setattr(sweep.Member, "trouble", lambda self: None)
+    drawn = []
+    monkeypatch.setattr(plotting, "_save_tight", lambda fig, base: drawn.append(fig) or [base.with_suffix(".png")])
+    doc = sweep.write_results(sw)
+    assert doc["varied"] == ["contact.rolling_friction"]
+    assert all(f["a_fit"] is False for f in doc["fits"].values())
+    assert [os.path.basename(f) for f in doc["figures"]] == ["fig_axes.png"]   # no fig3, fig4
+    assert [e["values"]["contact.rolling_friction"] for e in doc["summary"]] == MUR
+    assert [e["final_spread"]["mean"] for e in doc["summary"]] == pytest.approx([3.075 - 2 * m for m in MUR])
+    ax = next(a for a in drawn[0].axes if a.get_ylabel() == "R_f / R0")
+    assert ax.get_xlabel() == "μr"
+    assert (sw.output / "summary.csv").read_text().count("\n") == 1 + len(MUR)
+    assert "a_crit" not in sweep.format_summary(doc)
