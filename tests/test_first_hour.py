@@ -88,3 +88,14 @@ def test_members_start_without_a_fork_of_the_sweep(tmp_path, monkeypatch):
     assert seen.get("preexec_fn") is None
     import os
     assert seen["env"][sweep.PARENT_ENV] == str(os.getpid())
+
+
+def test_sweep_announces_each_cold_model_once(tmp_path, monkeypatch):
+    from test_sweep import write_sweep
+    p = write_sweep(tmp_path, '"contact.rolling_friction" = [0.0, 0.05, 0.1]\n"run.seed" = [1, 2]\n')
+    members = sweep.load_sweep(p).members
+    monkeypatch.setattr(compiling, "compile_seconds", lambda model, cache_dir=None: 60 if model.rolls else None)
+    lines = sweep.cold_models(members)
+    assert len(lines) == 1   # the rolling model, once; the default one is cached
+    assert lines[0].startswith("mur0.05_seed1: compiles the kernels of the walton_braun / cundall_strack / "
+                               "rolling_spring model first, about 60 s, once")

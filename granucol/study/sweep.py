@@ -76,8 +76,9 @@ SYMBOL = {"column.aspect_ratio": "a", "material.friction": "μ", "material.resti
 SEED_KEY, A_KEY = "run.seed", "column.aspect_ratio"
 MIN_ASPECT_RATIOS = 3      # the a-fits (a_crit, b, runout exponent) need this many distinct target a
 # the quantities the summary table and the axes figure give for each setting (seed means)
-SUMMARY_QUANTITIES = {"final_height": "H_f / R0", "final_spread": "R_f / R0",
-                      "runout": "(R_f − R0) / R0", "final_height_surface": "H_f / R0 (surface)",
+# (figure labels in matplotlib's mathtext: a plain "H_f" can lose its underscore on the way)
+SUMMARY_QUANTITIES = {"final_height": "$H_f$ / $R_0$", "final_spread": "$R_f$ / $R_0$",
+                      "runout": "($R_f$ − $R_0$) / $R_0$", "final_height_surface": "$H_f$ / $R_0$ (surface)",
                       "runout_mass99": "runout, 99 % mass edge", "flank_angle_deg_mean": "flank angle (deg)",
                       "loose_fraction": "loose share of the disks", "arrest_time": "arrest time t*"}
 # two-sided 95 % Student t quantiles by degrees of freedom (more than 30: 1.96)
@@ -129,6 +130,7 @@ class Member:
     run: Path
     n_particles: int = 0   # N of the column (from the geometry), for the time estimate
     dt: float = 1.0        # its time step (t*): a member's cost grows about as N / dt
+    model: object = None   # its contact model (kernels.model.ContactModel): its kernels to compile
 
     @property
     def cost(self) -> float:
@@ -401,8 +403,10 @@ def load_sweep(path, quick: bool = False, output=None) -> Sweep:
         names[name] = values
         from granucol.core.model import column_geometry, model_parameters
         n = shared["n"] if shared is not None else column_geometry(built)[0]
+        from granucol.kernels.model import model_of
+        prm = model_parameters(built)
         sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5", n,
-                                 model_parameters(built).dt))
+                                 prm.dt, model_of(prm)))
     if errors:
         raise GranucolError("\n".join(errors))
     if shared is not None:
@@ -644,6 +648,9 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
         where = f"{slots} local processes"
     log(f"sweep {sw.name}: {total} members, {len(skipped)} finished already, running {len(todo)} "
         f"on {where}, {threads} numba thread(s) each; members in {sw.members_dir}")
+    if client is None:   # local members share this machine's numba cache
+        for line in cold_models(todo):
+            log(line)
     t0 = time.time()
     finished = len(skipped)
     durations = []
@@ -696,6 +703,25 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
         else:
             client.close()
     return result
+
+
+def cold_models(members) -> list:
+    """A line for each contact model whose kernels the first of ``members`` using it will
+    compile (core.compiling: a cold numba cache), with about how long: the members are quiet,
+    and without this the first member of a model with rolling resistance took minutes where
+    the others took seconds, unannounced and unforeseen by the time estimate."""
+    from granucol.core.compiling import compile_seconds, model_tag
+    out, seen = [], set()
+    for m in members:
+        if m.model is None or model_tag(m.model) in seen:
+            continue
+        seen.add(model_tag(m.model))
+        seconds = compile_seconds(m.model)
+        if seconds is not None:
+            out.append(f"{m.name}: compiles the kernels of the {model_tag(m.model).replace('__', ' / ')} "
+                       f"model first, about {seconds} s, once (a cold numba cache); the time left "
+                       f"is overestimated until later members, which load them, finish")
+    return out
 
 
 def _set_aside_damaged(sw: Sweep, trouble: dict, log):
@@ -993,7 +1019,7 @@ def format_summary(doc: dict) -> str:
                      + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
     summary = doc.get("summary") or []
     if summary and doc.get("varied"):
-        heads = ["setting", "arrested"] + [SUMMARY_QUANTITIES[q] for q in SUMMARY_PRINTED]
+        heads = ["setting", "arrested"] + [SUMMARY_QUANTITIES[q].replace("$", "") for q in SUMMARY_PRINTED]
         body = [[e["label"], f"{e['arrested']}/{e['members']}"] + [_mean_ci(e[q]) for q in SUMMARY_PRINTED]
                 for e in summary]
         widths = [max(len(str(x)) for x in col) for col in zip(heads, *body)]
