@@ -74,8 +74,8 @@ def test_axes_figure_draws_against_mu_r_one_line_per_floor(monkeypatch, tmp_path
     fig = kept[0]
     panels = [ax for ax in fig.axes if ax.get_visible()]
     labels = [ax.get_ylabel() for ax in panels]
-    assert "R_f / R0" in labels and "H_f / R0" in labels and "loose share of the disks" in labels
-    ax = panels[labels.index("R_f / R0")]
+    assert "$R_f$ / $R_0$" in labels and "$H_f$ / $R_0$" in labels and "loose share of the disks" in labels
+    ax = panels[labels.index("$R_f$ / $R_0$")]
     assert ax.get_xlabel() == "μr"   # the rolling friction is the x axis, the floor the lines
     lines = {c.get_label(): c.lines[0] for c in ax.containers}   # errorbar: data line, bars
     assert sorted(lines) == ["floor = flat", "floor = glued"]
@@ -139,7 +139,7 @@ def test_sweep_over_mu_r_at_one_a_writes_no_a_fit_and_draws_against_mu_r(tiny_ru
     assert [os.path.basename(f) for f in doc["figures"]] == ["fig_axes.png"]   # no fig3, fig4
     assert [e["values"]["contact.rolling_friction"] for e in doc["summary"]] == MUR
     assert [e["final_spread"]["mean"] for e in doc["summary"]] == pytest.approx([3.075 - 2 * m for m in MUR])
-    ax = next(a for a in drawn[0].axes if a.get_ylabel() == "R_f / R0")
+    ax = next(a for a in drawn[0].axes if a.get_ylabel() == "$R_f$ / $R_0$")
     assert ax.get_xlabel() == "μr"
     assert (sw.output / "summary.csv").read_text().count("\n") == 1 + len(MUR)
     assert "a_crit" not in sweep.format_summary(doc)

@@ -459,7 +459,7 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
     dashed: 0.88 a^(1/6) above a = 1.7) and Lajeunesse et al. (2004, solid: a up to 0.74, then
     0.74), and the fitted law (dotted) above a_crit for each friction. ``keys`` name the rows'
     a, height and runout measures (sweep.MEASURES)."""
-    fig, ax, g = _sweep_axes(rows, "H_f / R0", keys["a"])
+    fig, ax, g = _sweep_axes(rows, "$H_f$ / $R_0$", keys["a"])
     _points(ax, rows, keys["height"], keys["a"])
     ax.plot(g[g >= 1.7], 0.88 * g[g >= 1.7] ** (1 / 6), "k--", lw=1, label="Lube et al. (2004)")
     ax.plot(g, np.where(g <= 0.74, g, 0.74), "k-", lw=1, label="Lajeunesse et al. (2004)")
@@ -479,7 +479,7 @@ def figure_spread(rows, fits, base, keys=CLASSIC_KEYS) -> list:
     1.24 a below 1.7, 1.6 a^(1/2) above) and Lajeunesse et al. (solid: 1.35 a below 0.74,
     2.0 a^(1/2) above), and the fitted power law above a_crit (dotted) for each friction.
     The x axis spans the members' aspect ratios (the laws are clipped to it)."""
-    fig, ax, g = _sweep_axes(rows, "(R_f − R0) / R0", keys["a"])
+    fig, ax, g = _sweep_axes(rows, "($R_f$ − $R_0$) / $R_0$", keys["a"])
     _points(ax, rows, keys["runout"], keys["a"])
     ax.plot(g, np.where(g < 1.7, 1.24 * g, 1.6 * np.sqrt(g)), "k--", lw=1, label="Lube et al. (2004)")
     ax.plot(g, np.where(g < 0.74, 1.35 * g, 2.0 * np.sqrt(g)), "k-", lw=1, label="Lajeunesse et al. (2004)")
