@@ -143,3 +143,10 @@ def test_sweep_over_mu_r_at_one_a_writes_no_a_fit_and_draws_against_mu_r(tiny_ru
     assert ax.get_xlabel() == "μr"
     assert (sw.output / "summary.csv").read_text().count("\n") == 1 + len(MUR)
     assert "a_crit" not in sweep.format_summary(doc)
+
+
+def test_axes_figure_of_members_none_of_which_arrested_is_not_drawn(tmp_path):
+    rows = [dict(r, arrested=False) for r in _rows()]
+    summary = sweep.summarise(rows, ["contact.rolling_friction"])
+    assert all(e["arrested"] == 0 and e["final_spread"]["mean"] is None for e in summary)
+    assert plotting.figure_axes(summary, ["contact.rolling_friction"], tmp_path / "f") == []

@@ -526,6 +526,8 @@ def figure_axes(summary: list, by: list, base, title: str = "") -> list:
     numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xs)
     where = (lambda v: v) if numeric else (lambda v: xs.index(v))
     quantities = [q for q in SUMMARY_QUANTITIES if any(e[q]["mean"] is not None for e in summary)]
+    if not quantities:   # no member arrested: nothing to draw (summary.csv says so)
+        return []
     ncol = 2 if len(quantities) > 1 else 1
     nrow = max(-(-len(quantities) // ncol), 1)
     fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 2.8 * nrow + 0.6), squeeze=False)
@@ -548,8 +550,9 @@ def figure_axes(summary: list, by: list, base, title: str = "") -> list:
     for ax in list(axes.flat)[len(quantities):]:
         ax.set_visible(False)
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize="small",
-               frameon=False, title="seed means, bars: 95 % interval of the mean", title_fontsize="small")
+    if labels:
+        fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize="small",
+                   frameon=False, title="seed means, bars: 95 % interval of the mean", title_fontsize="small")
     if title:
         fig.suptitle(title, y=0.995, fontsize="medium", x=0.02, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 1.0 - min(0.9 / (2.8 * nrow + 0.6), 0.2)))
