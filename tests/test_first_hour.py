@@ -46,8 +46,9 @@ def _collapse(args):
 
 def test_refusal_names_the_packing_route_and_notice_obeys_quiet(tiny_run, tmp_path, monkeypatch):
     """Another friction than the prepared file's: the refusal names column.packing = "file"
-    first and says what --overwrite would replace; the compile notice comes before it, on
-    stderr, and not with --quiet."""
+    first and says what --overwrite would replace, and is the only line (the compile notice
+    comes after every check that can refuse a run); the notice goes to stderr when a run
+    starts, and not with --quiet."""
     shutil.copy(tiny_run / "tiny_prepared.h5", tmp_path / "tiny_prepared.h5")
     cfg = tmp_path / "tiny.toml"
     cfg.write_text((tiny_run / "tiny.toml").read_text().replace("friction = 0.5", "friction = 0.3"))
@@ -56,15 +57,21 @@ def test_refusal_names_the_packing_route_and_notice_obeys_quiet(tiny_run, tmp_pa
     status, err = _collapse(["collapse", str(cfg)])
     assert status == 2
     lines = err.strip().splitlines()
-    assert "compiling the kernels of the walton_braun / cundall_strack model, about 70 s, once" in lines[0]
-    refusal = lines[-1]
+    assert len(lines) == 1
+    refusal = lines[0]
     assert "material.friction" in refusal
     assert 'column.packing = "file" and column.packing_file = "tiny_prepared.h5"' in refusal
     assert refusal.index("column.packing") < refusal.index("--overwrite")
     assert "replaces this file for every run that uses it" in refusal
+    cfg.write_text(cfg.read_text().replace("max_time = 60.0\noutput_interval", "max_time = 1.0\noutput_interval"))
+    (tmp_path / "tiny_prepared.h5").unlink()   # a run that starts: prepare, then a short collapse
+    status, err = _collapse(["collapse", str(cfg)])
+    assert status == 0
+    assert "compiling the kernels of the walton_braun / cundall_strack model, about 70 s, once" in err
+    assert err.count("compiling the kernels") == 1   # the prepare and the collapse: one notice
     monkeypatch.setattr(compiling, "_GIVEN", set())
-    status, err = _collapse(["collapse", str(cfg), "--quiet"])
-    assert status == 2 and "compiling" not in err
+    status, err = _collapse(["collapse", str(cfg), "--quiet", "--overwrite"])
+    assert status == 0 and "compiling" not in err
 
 
 def test_members_start_without_a_fork_of_the_sweep(tmp_path, monkeypatch):

@@ -750,11 +750,6 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
     stage.before_preflight(out, resume)
     _preflight(cfg, out, overwrite, resume, stage.what, command)
     params = model_parameters(cfg)
-    from granucol.core.compiling import notice
-    from granucol.kernels.model import model_of
-    say = notice(model_of(params))
-    if say:   # a cold numba cache: the first progress line would come after about a minute
-        rep.message(say)
     ses = _Session(cfg, out, stage.name, command, params, rep)
     resumed = checkpoint.load(ses.ckpt.path, stage.name, cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:
@@ -763,6 +758,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         stage.resumed(resumed)
         rep.lines[:0] = resumed.log   # the checkpoint's log comes first
         rep.message(f"resuming from {resumed.path} at t* = {state.time:.2f}")
+        _compile_notice(rep, params)
         sim = Simulation(state, params)   # its lists built where the run's last ones were
         if sim.lists_from_last_rebuild:
             sim.rebuilds = int(memo.rebuilds)
@@ -773,6 +769,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
             rep.message(f"no checkpoint at {ses.ckpt.path}: starting from the beginning")
         state, memo = stage.fresh(params, resume, overwrite)
         _check_resources(cfg, state.n, out, stage.config_table, stage.output_interval(), stage.max_time())
+        _compile_notice(rep, params)
         sim = Simulation(state, params)
         stage.arm(sim, memo)
         rep.message(stage.opening(params, state.n))
@@ -814,6 +811,18 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         raise _stopped(exc, ses, rep, run.writer) from None
     ses.ckpt.discard()
     return out
+
+
+def _compile_notice(rep: Reporter, params):
+    """Before the first Simulation of a contact model on a cold numba cache: say that its
+    kernels compile now, about how long, and only once (core.compiling); the first progress
+    line would otherwise come a minute later, unexplained. After every check that can refuse
+    the run, so that a refusal is the only line it prints."""
+    from granucol.core.compiling import notice
+    from granucol.kernels.model import model_of
+    say = notice(model_of(params))
+    if say:
+        rep.message(say)
 
 
 def _stopped(exc: BaseException, ses: _Session, rep: Reporter, writer) -> BaseException:
