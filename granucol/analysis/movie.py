@@ -87,7 +87,7 @@ def write_movie(run, out, color: str = "stripe", fps: float = 15.0, every: int =
         fig.colorbar(colours.mappable, ax=ax, label=colours.label, shrink=0.8)
     prm = run.parameters
     from granucol.analysis.deposit import title_of
-    ax.set_title(title_of(prm))
+    ax.set_title(title_of(prm), fontsize="small")
     label = ax.text(0.01, 0.95, "", transform=ax.transAxes, va="top", family="monospace")
 
     def update(k):

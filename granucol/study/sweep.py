@@ -535,7 +535,7 @@ def member_main(argv=None) -> int:
                 rep = report(run)
             write_atomic(out.with_suffix(".json"), json.dumps(rep, indent=1))
     except (GranucolError, SimulationError) as exc:
-        print(f"granucol: error: {exc}", file=sys.stderr)
+        print(f"granucol: {exc}" if isinstance(exc, Interrupted) else f"granucol: error: {exc}", file=sys.stderr)
         return exc.exit_status
     return 0
 
