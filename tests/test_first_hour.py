@@ -106,3 +106,14 @@ def test_sweep_announces_each_cold_model_once(tmp_path, monkeypatch):
     assert len(lines) == 1   # the rolling model, once; the default one is cached
     assert lines[0].startswith("mur0.05_seed1: compiles the kernels of the walton_braun / cundall_strack / "
                                "rolling_spring model first, about 60 s, once")
+
+
+def test_loose_warning_says_why_by_the_runs_rolling_resistance():
+    from granucol.analysis.deposit import Deposit, deposit_warnings
+    dep = Deposit(height=9.0, spread=30.0, spread_left=30.0, spread_right=30.0, n_deposit=80,
+                  n_loose=40, kinetic_per_disk=1e-7)
+    plain, = deposit_warnings(dep, 120, 10.0)
+    rolled, = deposit_warnings(dep, 120, 10.0, rolling=0.1)
+    assert "without rolling resistance about 50-300 disks roll away" in plain
+    assert "even with rolling resistance (mu_r = 0.1) some disks roll away" in rolled
+    assert "without rolling resistance" not in rolled

@@ -188,10 +188,11 @@ def creeping(pos, radius, vel, omega, mask) -> dict:
             "left": left, "right": right}
 
 
-def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "", creep: dict = None) -> list:
+def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "", creep: dict = None,
+                     rolling: float = 0.0) -> list:
     """What a report (and the run's log) should warn about in a deposit, each with what to do:
-    a creeping flank (``creep``, from creeping), a large share of loose disks, a deposit
-    narrower than the column."""
+    a creeping flank (``creep``, from creeping), a large share of loose disks (why, told by
+    whether the run had a rolling resistance ``rolling``), a deposit narrower than the column."""
     pre = f"{where}: " if where else ""
     out = []
     if creep and creep["n"] > max(1, n // 1000) and dep.n_deposit:
@@ -206,9 +207,12 @@ def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "", creep: di
                 f"(look at it with 'granucol plot'); use more disks (column.n_particles) or a longer run.max_time"]
     if dep.n_loose > LOOSE_WARNING * n:
         out.append(f"{pre}{dep.n_loose} of {n} disks ({dep.n_loose / n:.0%}) are loose, outside the deposit "
-                   f"(more than {LOOSE_WARNING:.0%}): H_f and R_f describe the rest; without rolling resistance "
-                   f"about 50-300 disks roll away whatever N, so use more disks (column.n_particles or "
-                   f"column.half_width) to make them a smaller share (README, 'Stages and criteria')")
+                   f"(more than {LOOSE_WARNING:.0%}): H_f and R_f describe the rest; "
+                   + ("without rolling resistance about 50-300 disks roll away whatever N, so use more disks "
+                      if not rolling else
+                      f"even with rolling resistance (mu_r = {rolling:g}) some disks roll away; use more disks ")
+                   + f"(column.n_particles or column.half_width) to make them a smaller share (README, "
+                     f"'Stages and criteria')")
     if dep.spread < r0:
         out.append(f"{pre}the deposit (R_f = {dep.spread / r0:.2f} R0) is narrower than the column (R0): it "
                    f"is what stayed at rest in one piece after the rest rolled away, not a spread; look at "
@@ -442,7 +446,8 @@ def report(run) -> dict:
     ek_series = en["kinetic_energy"] / e0
     peak = int(np.argmax(ek_series))
     creep = creeping(pos, state.radius, state.vel, state.omega, mask)
-    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0, creep=creep)
+    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0, creep=creep,
+                                rolling=float(prm.get("rolling_friction", 0.0)))
     if not attrs["arrested"]:
         warnings.append(f"not arrested by t* = {state.time:.1f}: the deposit may still move; raise run.max_time "
                         f"and run again (--overwrite)")

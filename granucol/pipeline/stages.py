@@ -713,7 +713,8 @@ class _Collapse(_Stage):
         dep = analysis.measure_deposit(pos, state.radius, state.vel, state.omega, state.mass, mask)
         creep = analysis.creeping(pos, state.radius, state.vel, state.omega, mask)
         say = [f"warning: {text}" for text in   # about the result: --quiet keeps it to the log
-               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out), creep)]
+               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out), creep,
+                                         self.cfg.contact.rolling_friction)]
         status = (f"arrested at t* = {memo.arrest_time:.1f}" if done
                   else f"not arrested by t* = {state.time:.1f} (run.max_time)")
         say.append(f"{status}; {wall:.1f} s; largest overlap {peak_d:.3g} d ({peak:.3g} of the "
