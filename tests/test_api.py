@@ -30,7 +30,7 @@ def test_readme_example_runs_as_written(tmp_path, monkeypatch):
     assert "120 disks," in printed and "H_f/R0 =" in printed
     with granucol.open_run(tmp_path / "api.h5") as run:
         warned = run.report()["warnings"]
-    assert warned and all(f"warning: {w}" in printed for w in warned)   # the example says why
+    assert warned == [] and "warning:" not in printed   # the example trips no warning
     for name in ("api.h5", "api_prepared.h5", "api_snapshots.png", "api_energies.png"):
         assert (tmp_path / name).stat().st_size > 0
     with granucol.open_run(tmp_path / "api.h5") as run, RunFile(tmp_path / "api.h5") as raw:
