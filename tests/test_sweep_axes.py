@@ -141,6 +141,7 @@ def test_sweep_over_mu_r_at_one_a_writes_no_a_fit_and_draws_against_mu_r(tiny_ru
     assert [e["final_spread"]["mean"] for e in doc["summary"]] == pytest.approx([3.075 - 2 * m for m in MUR])
     ax = next(a for a in drawn[0].axes if a.get_ylabel() == "$R_f$ / $R_0$")
     assert ax.get_xlabel() == "μr"
+    assert "no member arrested" not in drawn[0]._suptitle.get_text()
     assert (sw.output / "summary.csv").read_text().count("\n") == 1 + len(MUR)
     assert "a_crit" not in sweep.format_summary(doc)
 
@@ -150,3 +151,12 @@ def test_axes_figure_of_members_none_of_which_arrested_is_not_drawn(tmp_path):
     summary = sweep.summarise(rows, ["contact.rolling_friction"])
     assert all(e["arrested"] == 0 and e["final_spread"]["mean"] is None for e in summary)
     assert plotting.figure_axes(summary, ["contact.rolling_friction"], tmp_path / "f") == []
+
+
+def test_axes_figure_names_the_settings_it_cannot_draw(monkeypatch, tmp_path):
+    rows = [dict(r, arrested=r["contact.rolling_friction"] > 0) for r in _rows()]
+    summary = sweep.summarise(rows, ["contact.rolling_friction"])
+    kept = []
+    monkeypatch.setattr(plotting, "_save_tight", lambda fig, base: kept.append(fig) or [])
+    plotting.figure_axes(summary, ["contact.rolling_friction"], tmp_path / "f", title="sweep s")
+    assert kept[0]._suptitle.get_text() == "sweep s; no member arrested, not drawn: μr = 0"

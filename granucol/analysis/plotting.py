@@ -553,8 +553,11 @@ def figure_axes(summary: list, by: list, base, title: str = "") -> list:
     if labels:
         fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize="small",
                    frameon=False, title="seed means, bars: 95 % interval of the mean", title_fontsize="small")
+    none = [e["label"] for e in summary if not e["arrested"]]
+    if none:   # settings with no deposit to average: said on the figure, not left blank
+        title = (title + "; " if title else "") + f"no member arrested, not drawn: {'; '.join(none)}"
     if title:
-        fig.suptitle(title, y=0.995, fontsize="medium", x=0.02, ha="left")
+        fig.suptitle(title, y=0.995, fontsize="small", x=0.02, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 1.0 - min(0.9 / (2.8 * nrow + 0.6), 0.2)))
     return _save_tight(fig, base)
 
