@@ -123,19 +123,97 @@ def measure_deposit(pos, radius, vel=None, omega=None, mass=None, mask=None,
                    kinetic_per_disk=ke)
 
 
-def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "") -> list:
+def pile_mask(pos, radius, mask, contact_gap: float = CONTACT_GAP) -> np.ndarray:
+    """Boolean [N]: the pile the deposit ``mask`` belongs to, the gap-connected cluster of all
+    disks, moving or not, that holds the most deposit disks; the deposit itself when it is
+    empty. Its disks outside the deposit touch it and still move: a creeping flank (a roller
+    that has left is not connected)."""
+    if not mask.any():
+        return mask.copy()
+    _, _, _, pi, pj = neighbor_list(np.ascontiguousarray(pos), radius, contact_gap)
+    labels = cluster_labels(pi, pj, pos.shape[0])
+    return labels == int(np.argmax(np.bincount(labels[mask])))
+
+
+def _extent(pos, radius, sel) -> tuple:
+    if not sel.any():
+        return math.nan, math.nan
+    return float(-(pos[sel, 0] - radius[sel]).min()), float((pos[sel, 0] + radius[sel]).max())
+
+
+def arrest_record(pos, radius, vel, omega, mass) -> dict:
+    """What an arrest check keeps of the deposit at one check (JSON-able: checkpoints keep the
+    last one): Deposit.as_dict, its members as hex of the packed mask (``members``), and the
+    pile's (pile_mask) size and left and right extents (d)."""
+    mask = deposit_mask(pos, radius, vel, omega)
+    dep = measure_deposit(pos, radius, vel, omega, mass, mask)
+    pile = pile_mask(pos, radius, mask)
+    left, right = _extent(pos, radius, pile)
+    return dict(dep.as_dict(), members=np.packbits(mask).tobytes().hex(), n_pile=int(pile.sum()),
+                pile_left=left, pile_right=right)
+
+
+def members_of(record: dict, n: int) -> np.ndarray:
+    """The deposit mask [n] an arrest_record keeps."""
+    return np.unpackbits(np.frombuffer(bytes.fromhex(record["members"]), np.uint8), count=n).astype(bool)
+
+
+def quiet_interval(prev: dict, now: dict, n: int, kinetic: float, extent: float, min_deposit: float) -> bool:
+    """Whether the interval between two arrest checks (arrest_record) was quiet: the deposit's
+    mean kinetic energy per disk below ``kinetic`` (m g d), its centre height, spread and left
+    and right extents each changed by less than ``extent`` (d), at most
+    max(1, n/1000) disks joined or left it (the members themselves, not their count), and it
+    holds at least ``min_deposit`` of the n disks. A record without members (a checkpoint of
+    a version before them) is never quiet."""
+    if "members" not in prev or "members" not in now or not now["n_deposit"]:
+        return False
+    changed = int(np.count_nonzero(members_of(prev, n) ^ members_of(now, n)))
+    return bool(now["kinetic_per_disk"] < kinetic
+                and abs(now["height"] - prev["height"]) < extent
+                and abs(now["spread"] - prev["spread"]) < extent
+                and abs(now["spread_left"] - prev["spread_left"]) < extent
+                and abs(now["spread_right"] - prev["spread_right"]) < extent
+                and changed <= max(1, n // 1000)
+                and now["n_deposit"] >= min_deposit * n)
+
+
+def creeping(pos, radius, vel, omega, mask) -> dict:
+    """The deposit's creeping flank: the disks of its pile (pile_mask) outside it, moving
+    while they touch it. Returns {'n' (disks), 'max_speed' (sqrt(g d)), 'left', 'right'
+    (the pile's extents, d, nan without deposit)}."""
+    pile = pile_mask(pos, radius, mask)
+    flank = pile & ~mask
+    speed = np.hypot(vel[:, 0], vel[:, 1]) + np.abs(omega) * radius
+    left, right = _extent(pos, radius, pile)
+    return {"n": int(flank.sum()), "max_speed": float(speed[flank].max()) if flank.any() else 0.0,
+            "left": left, "right": right}
+
+
+def deposit_warnings(dep: Deposit, n: int, r0: float, where: str = "", creep: dict = None,
+                     rolling: float = 0.0) -> list:
     """What a report (and the run's log) should warn about in a deposit, each with what to do:
-    a large share of loose disks, a deposit narrower than the column."""
+    a creeping flank (``creep``, from creeping), a large share of loose disks (why, told by
+    whether the run had a rolling resistance ``rolling``), a deposit narrower than the column."""
     pre = f"{where}: " if where else ""
     out = []
+    if creep and creep["n"] > max(1, n // 1000) and dep.n_deposit:
+        out.append(f"{pre}a flank still creeping: {creep['n']} disks touching the deposit still move (up to "
+                   f"{creep['max_speed']:.2g} sqrt(g d)); its pile reaches -{creep['left'] / r0:.2f} / "
+                   f"+{creep['right'] / r0:.2f} R0 against the deposit's -{dep.spread_left / r0:.2f} / "
+                   f"+{dep.spread_right / r0:.2f} R0: H_f and R_f describe the part at rest (the flank is drawn "
+                   f"hollow in 'granucol plot'); to follow it until it settles, raise run.arrest_checks "
+                   f"and run.max_time")
     if dep.n_deposit == 0:
         return [f"{pre}no deposit: no disk is at rest; the column broke up into rolling disks "
                 f"(look at it with 'granucol plot'); use more disks (column.n_particles) or a longer run.max_time"]
     if dep.n_loose > LOOSE_WARNING * n:
         out.append(f"{pre}{dep.n_loose} of {n} disks ({dep.n_loose / n:.0%}) are loose, outside the deposit "
-                   f"(more than {LOOSE_WARNING:.0%}): H_f and R_f describe the rest; without rolling resistance "
-                   f"about 50-300 disks roll away whatever N, so use more disks (column.n_particles or "
-                   f"column.half_width) to make them a smaller share (README, 'Stages and criteria')")
+                   f"(more than {LOOSE_WARNING:.0%}): H_f and R_f describe the rest; "
+                   + ("without rolling resistance about 50-300 disks roll away whatever N, so use more disks "
+                      if not rolling else
+                      f"even with rolling resistance (mu_r = {rolling:g}) some disks roll away; use more disks ")
+                   + f"(column.n_particles or column.half_width) to make them a smaller share (README, "
+                     f"'Stages and criteria')")
     if dep.spread < r0:
         out.append(f"{pre}the deposit (R_f = {dep.spread / r0:.2f} R0) is narrower than the column (R0): it "
                    f"is what stayed at rest in one piece after the rest rolled away, not a spread; look at "
@@ -313,6 +391,48 @@ def _direct_line(e: dict) -> tuple:
             f"{e['dissipated_direct']:.4f} ({parts} + {e['dissipated_rolling']:.4f})")
 
 
+def physics_of(prm: dict) -> dict:
+    """Every option that shapes the physics of a run, from its run-file parameters (files
+    written before an option existed read as its default): the frictions (disk-disk and at
+    floor and walls), the rolling resistances, the contact laws, the floor and the
+    preparation (``random``: settled by prepare; ``file``: a packing file)."""
+    return {"friction": float(prm["friction"]),
+            "wall_friction": float(prm.get("wall_friction", prm["friction"])),
+            "rolling_friction": float(prm.get("rolling_friction", 0.0)),
+            "wall_rolling_friction": float(prm.get("wall_rolling_friction", 0.0)),
+            "restitution": float(prm["restitution"]),
+            "normal_law": str(prm.get("normal_law", "walton_braun")),
+            "tangential_law": str(prm.get("tangential_law", "cundall_strack")),
+            "floor": str(prm.get("floor_kind", "flat")),
+            "preparation": str(prm.get("packing", "random"))}
+
+
+def physics_line(prm: dict) -> str:
+    """physics_of in one line: 'mu = 0.5 (walls 0.5), mu_r = 0.1 (walls 0.1), eps = 0.75,
+    walton_braun / cundall_strack, flat floor, random packing'."""
+    p = physics_of(prm)
+    return (f"mu = {p['friction']:.3g} (walls {p['wall_friction']:.3g}), mu_r = {p['rolling_friction']:.3g} "
+            f"(walls {p['wall_rolling_friction']:.3g}), eps = {p['restitution']:.3g}, "
+            f"{p['normal_law']} / {p['tangential_law']}, {p['floor']} floor, {p['preparation']} packing")
+
+
+def title_of(prm: dict) -> str:
+    """A figure's title: a, N and every physics option (physics_of), short."""
+    p = physics_of(prm)
+    parts = [f"a = {prm['aspect_ratio']:.2f}", f"N = {prm['n_particles']}", f"μ = {p['friction']:.2g}"]
+    if p["wall_friction"] != p["friction"]:
+        parts.append(f"μ walls = {p['wall_friction']:.2g}")
+    parts.append(f"μr = {p['rolling_friction']:.2g}")
+    if p["wall_rolling_friction"] != p["rolling_friction"]:
+        parts.append(f"μr walls = {p['wall_rolling_friction']:.2g}")
+    parts.append(f"{p['floor']} floor")
+    if (p["normal_law"], p["tangential_law"]) != ("walton_braun", "cundall_strack"):
+        parts.append(f"{p['normal_law']} / {p['tangential_law']}")
+    if p["preparation"] != "random":
+        parts.append(f"{p['preparation']} packing")
+    return ", ".join(parts)
+
+
 def report(run) -> dict:
     """The analysis of a finished collapse run (a runfile.RunFile), as a plain dict."""
     if run.stage != "collapse":
@@ -339,7 +459,9 @@ def report(run) -> dict:
                    + final["dissipated_rolling"]) / e0
     ek_series = en["kinetic_energy"] / e0
     peak = int(np.argmax(ek_series))
-    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0)
+    creep = creeping(pos, state.radius, state.vel, state.omega, mask)
+    warnings = deposit_warnings(dep, int(prm["n_particles"]), r0, creep=creep,
+                                rolling=float(prm.get("rolling_friction", 0.0)))
     if not attrs["arrested"]:
         warnings.append(f"not arrested by t* = {state.time:.1f}: the deposit may still move; raise run.max_time "
                         f"and run again (--overwrite)")
@@ -366,6 +488,7 @@ def report(run) -> dict:
         "flank_angle_deg": {"left": flank["left"], "right": flank["right"], "mean": flank["mean"]},
         "heap_height": flank["height"] / r0,
         "loose_particles": dep.n_loose,
+        "creeping_particles": creep["n"],
         "arrested": bool(attrs["arrested"]),
         "arrest_time": float(attrs["arrest_time"]) if attrs["arrested"] else None,
         "end_time": float(state.time),
@@ -395,6 +518,7 @@ def report(run) -> dict:
         "max_overlap_final": final_overlap(state),
         "overlaps_in": "d (max_overlap_radius: of the smaller radius, the measure a run stops at 0.2)",
         "timing": run.timing(),
+        "physics": physics_of(prm),
         "packing": prm.get("packing", "random"),
         "packing_file": prm.get("packing_file"),
         "floor": prm.get("floor_kind", "flat"),
@@ -413,6 +537,7 @@ def format_report(rep: dict) -> str:
         ("disks N", f"{rep['n_particles']}"),
         ("aspect ratio a = H0/R0", f"{rep['aspect_ratio']:.3f}"),
         ("friction mu / restitution eps", f"{rep['friction']:.3g} / {rep['restitution']:.3g}"),
+        *_physics_rows(rep),
         ("final height H_f/R0 (centre)", f"{rep['final_height']:.3f}"),
         (f"surface heights H0, H_f /R0 (|x| <= {rep['surface_window_d']:g} d)",
          f"{rep['initial_height_surface']:.3f}, {rep['final_height_surface']:.3f}  (H_f/H0 = {rep['height_ratio_surface']:.3f})"),
@@ -438,6 +563,18 @@ def format_report(rep: dict) -> str:
         rows.insert(2, ("floor (heights from its top)", f"{rep['floor']}, top at y = {rep['floor_top_d']:g} d"))
     w = max(len(k) for k, _ in rows)
     return "\n".join([f"{k:<{w}}  {v}" for k, v in rows] + [f"warning: {t}" for t in rep.get("warnings", [])])
+
+
+def _physics_rows(rep: dict) -> list:
+    """The table's rows of the physics options beyond mu and eps (reports from before
+    ``physics`` have none)."""
+    p = rep.get("physics")
+    if not p:
+        return []
+    return [("rolling friction mu_r, disks / walls", f"{p['rolling_friction']:.3g} / {p['wall_rolling_friction']:.3g}"),
+            ("wall friction, floor kind", f"{p['wall_friction']:.3g}, {p['floor']}"),
+            ("contact laws (normal / tangential)", f"{p['normal_law']} / {p['tangential_law']}"),
+            ("preparation", p["preparation"])]
 
 
 def _flanks(rep: dict) -> str:
@@ -484,8 +621,7 @@ def run_summary(run) -> str:
         ("disks", f"N = {prm['n_particles']}, a = H0/R0 = {prm.get('aspect_ratio', math.nan):.3f} "
                   f"(H0 = {h0:.2f} d, R0 = {r0:.2f} d), {stripes} tracer stripes"),
         ("frames", f"{n_frames}, t* = {ft[0]:.1f} .. {ft[-1]:.1f} (every {step_t:.3g})"),
-        ("physics", f"mu = {prm['friction']:.3g} (walls {prm['wall_friction']:.3g}), "
-                    f"eps = {prm['restitution']:.3g}, kL* = {prm['kappa_loading']:.3g}, "
+        ("physics", f"{physics_line(prm)}, kL* = {prm['kappa_loading']:.3g}, "
                     f"kU* = {prm['kappa_unloading']:.3g}, seed {prm['seed']}"),
         ("log", f"{len(run.log())} lines (granucol info --log)"),
     ]

@@ -2,6 +2,7 @@
 energy budget against time (Fig. 2). Disks are drawn as circles at their true radii."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -151,15 +152,18 @@ def figure_snapshots(run, path: Path, frames=None, color: str = "stripe", dpi: i
         ax.set_ylim(-0.05 * ymax, 1.05 * ymax)
         mark_cropped(ax, f["pos"], f["radius"], r0, 1.05 * xmax, 1.05 * ymax)
         if run.stage == "collapse" and index == last:
-            draw_height_spread(ax, f, r0)
+            draw_height_spread(ax, f, r0, floor_top(run.parameters))
         ax.set_ylabel("y / R0")
         ax.set_title(f"t* = {f['time']:.1f}", loc="left", fontsize="medium")
     axes[-1, 0].set_xlabel("x / R0")
+    key = legend_key(colours.mode, run.stage == "collapse", bool(run.glued()[1].size))
+    fig.legend(*zip(*key), loc="outside lower center", ncol=min(len(key), 4), fontsize="x-small",
+               frameon=False)
     if colours.mappable is not None:
         fig.colorbar(colours.mappable, ax=axes[:, 0].tolist(), label=colours.label,
                      shrink=min(1.0, 0.9 / len(data) + 0.3))
-    a = run.parameters["aspect_ratio"]
-    fig.suptitle(f"a = {a:.2f}, N = {run.parameters['n_particles']}, mu = {run.parameters['friction']:.2g}")
+    from granucol.analysis.deposit import title_of
+    fig.suptitle(title_of(run.parameters))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
@@ -187,26 +191,61 @@ def mark_cropped(ax, pos, radius, r0, xlim, ylim) -> dict:
     return counts
 
 
-def draw_height_spread(ax, frame, r0):
+def legend_key(mode: str, collapse: bool, glued: bool) -> list:
+    """[(handle, label)] of what a snapshot figure draws: the stripe colours (colour mode
+    'stripe'), hollow disks (outside the deposit: rolling away or a creeping flank), the
+    glued floor's disks, the edge triangles of disks beyond the frame, and on the last frame
+    of a collapse H_f and the extents whose mean is R_f."""
+    from matplotlib.lines import Line2D
+    disk = dict(marker="o", ls="none", ms=7)
+    key = []
+    if mode == "stripe":
+        key += [(Line2D([], [], mfc=STRIPE_COLOURS[0], mec=STRIPE_COLOURS[0], **disk),
+                 "tracer stripes (alternating colours, bottom band first)"),
+                (Line2D([], [], mfc=STRIPE_COLOURS[1], mec=STRIPE_COLOURS[1], **disk), "")]
+    if collapse:
+        key.append((Line2D([], [], mfc="none", mec=STRIPE_COLOURS[0], **disk),
+                    "hollow: not in the deposit (rolling away, or a flank still creeping)"))
+    if glued:
+        key.append((Line2D([], [], mfc=GLUED_COLOUR, mec="0.35", **disk), "glued floor (fixed disks)"))
+    key.append((Line2D([], [], marker=">", color="0.35", ls="none", ms=5), "disk beyond the frame (at its height)"))
+    if collapse:
+        key += [(Line2D([], [], color="crimson", lw=1.5), "$H_f$ (last frame)"),
+                (Line2D([], [], color="crimson", lw=1.0, ls="--"), "deposit extents; $R_f$ their mean")]
+    return key
+
+
+def floor_top(prm) -> float:
+    from granucol.analysis.deposit import floor_top as top
+    return top(prm)
+
+
+def draw_height_spread(ax, frame, r0, top: float = 0.0):
     """H_f (a short line over the axis, 1 d either side) and the deposit's left and right
-    extents (whose mean is R_f) on the last frame, in R0 (analysis.measure_deposit)."""
-    from granucol.analysis.deposit import CENTRE_HALF_WIDTH, measure_deposit
-    dep = measure_deposit(frame["pos"], frame["radius"], frame["vel"], frame["omega"], frame["mass"])
+    extents (whose mean is R_f) on the last frame, in R0 (analysis.measure_deposit). H_f is
+    measured, as the report does, from the floor's top ``top`` (d: the glued row's top) and
+    drawn at that height above it."""
+    from granucol.analysis.deposit import CENTRE_HALF_WIDTH, above_floor, measure_deposit
+    dep = measure_deposit(above_floor(frame["pos"], top), frame["radius"], frame["vel"], frame["omega"],
+                          frame["mass"])
     if not dep.n_deposit:
         return
     w = 3 * CENTRE_HALF_WIDTH / r0
-    ax.plot([-w, w], [dep.height / r0] * 2, "-", color="crimson", lw=1.5,
-            label=f"H_f = {dep.height / r0:.2f} R0")
+    y = (top + dep.height) / r0
+    ax.plot([-w, w], [y] * 2, "-", color="crimson", lw=1.5, label=f"H_f = {dep.height / r0:.2f} R0")
     for x in (-dep.spread_left / r0, dep.spread_right / r0):
         ax.axvline(x, color="crimson", lw=1.0, ls="--", label=f"R_f = {dep.spread / r0:.2f} R0 (mean of the extents)")
-    ax.text(0.0, dep.height / r0, f" H_f = {dep.height / r0:.2f} R0", color="crimson", fontsize="x-small",
+    above = " above the row" if top else ""
+    ax.text(0.0, y, f" $H_f$ = {dep.height / r0:.2f} R0{above}", color="crimson", fontsize="x-small",
             ha="left", va="bottom")
-    ax.text(dep.spread_right / r0, 0.5 * dep.height / r0, f" R_f = {dep.spread / r0:.2f} R0",
+    ax.text(dep.spread_right / r0, 0.5 * y, f" $R_f$ = {dep.spread / r0:.2f} R0",
             color="crimson", fontsize="x-small", ha="left", va="center")
 
 
 def figure_energies(run, path: Path):
-    """Figure 2: E_p*, E_k* and E_diss* = 1 - E_p* - E_k* against t*."""
+    """Figure 2: E_p*, E_k*, E_rot* and E_diss* = 1 - E_p* - E_k* (the paper's balance, E_rot
+    inside it) against t*, and the losses booked in the kernels: hysteresis, friction and,
+    where it is not zero, rolling resistance, and their sum."""
     en = run.energies()
     e0 = float(run.attrs["initial_potential_energy"])
     t = en["time"]
@@ -214,17 +253,24 @@ def figure_energies(run, path: Path):
     ek = en["kinetic_energy"] / e0
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(t, ep, "-", label="$E_p^*$")
-    ax.plot(t, ek, "--", label="$E_k^*$")
+    ax.plot(t, ek, "--", label="$E_k^*$ (translation)")
+    ax.plot(t, en["rotational_energy"] / e0, "--", lw=1, label="$E_{rot}^*$")
     ax.plot(t, 1.0 - ep - ek, "-.", label="$E_{diss}^* = 1 - E_p^* - E_k^*$")
-    direct = (en["dissipated_hysteresis"] + en["dissipated_friction"]
-              + en["dissipated_rolling"]) / e0
-    ax.plot(t, direct, ":", color="grey", label="dissipated (direct)")
+    channels = [("dissipated_hysteresis", "lost: hysteresis"), ("dissipated_friction", "lost: sliding friction"),
+                ("dissipated_rolling", "lost: rolling resistance")]
+    direct = sum(en[k] for k, _ in channels) / e0
+    for (k, label), style in zip(channels, ((0, (1, 1)), (0, (3, 1, 1, 1)), (0, (5, 2)))):
+        if k == "dissipated_rolling" and not np.any(en[k]):
+            continue
+        ax.plot(t, en[k] / e0, ls=style, lw=1, label=label)
+    ax.plot(t, direct, ":", color="grey", label="lost, booked (sum of the above)")
     ax.set_xlabel("t*")
     ax.set_ylabel("E / E0")
     ax.set_ylim(-0.02, 1.05)
     # outside the axes, so that no curve is hidden (E_p runs along the top at first)
     ax.legend(frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    ax.set_title(f"a = {run.parameters['aspect_ratio']:.2f}")
+    from granucol.analysis.deposit import title_of
+    ax.set_title(title_of(run.parameters), fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -372,15 +418,31 @@ def _save(fig, base: Path) -> list:
     return paths
 
 
+def _groups(rows) -> list:
+    """[(legend label, style key, rows)]: the members by their setting (the row's ``group``,
+    set by sweep.write_results from friction and every varied key but a and the seed), or
+    by friction alone in rows without it."""
+    if any("group" in r for r in rows):
+        names = sorted({r["group"] for r in rows}, key=lambda g: [r.get("group") == g for r in rows].index(True))
+        return [(g, None, [r for r in rows if r["group"] == g]) for g in names]
+    return [(f"μ = {mu:g}", mu, [r for r in rows if r["friction"] == mu])
+            for mu in sorted({r["friction"] for r in rows})]
+
+
+GROUP_COLOURS = ("k", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
 def _points(ax, rows, key, a_key="aspect_ratio"):
-    """The members, by friction; those that did not arrest (no deposit, left out of the fits)
-    as grey crosses where their measure is positive. Arrested members whose measure is not
-    positive (a deposit narrower than the column: negative runout), which a log axis cannot
-    show, as triangles on the bottom edge."""
-    for k, mu in enumerate(sorted({r["friction"] for r in rows})):
-        sel = [r for r in rows if r["friction"] == mu and r["arrested"] and r[key] > 0]
-        ax.plot([r[a_key] for r in sel], [r[key] for r in sel], ms=5,
-                label=f"granucol, μ = {mu:g}", **_style(mu, k))
+    """The members, by setting (_groups); those that did not arrest (no deposit, left out of
+    the fits) as grey crosses where their measure is positive. Arrested members whose measure
+    is not positive (a deposit narrower than the column: negative runout), which a log axis
+    cannot show, as triangles on the bottom edge."""
+    for k, (label, mu, grp) in enumerate(_groups(rows)):
+        sel = [r for r in grp if r["arrested"] and r[key] > 0]
+        style = _style(mu, k) if mu is not None else dict(
+            marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], mfc="none",
+            mec=GROUP_COLOURS[k % len(GROUP_COLOURS)], ls="none")
+        ax.plot([r[a_key] for r in sel], [r[key] for r in sel], ms=5, label=f"granucol, {label}", **style)
     below = [r for r in rows if r["arrested"] and not r[key] > 0]
     if below:
         ax.plot([r[a_key] for r in below], [0.03] * len(below), "v", color="0.3", ms=5,
@@ -397,7 +459,7 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
     dashed: 0.88 a^(1/6) above a = 1.7) and Lajeunesse et al. (2004, solid: a up to 0.74, then
     0.74), and the fitted law (dotted) above a_crit for each friction. ``keys`` name the rows'
     a, height and runout measures (sweep.MEASURES)."""
-    fig, ax, g = _sweep_axes(rows, "H_f / R0", keys["a"])
+    fig, ax, g = _sweep_axes(rows, "$H_f$ / $R_0$", keys["a"])
     _points(ax, rows, keys["height"], keys["a"])
     ax.plot(g[g >= 1.7], 0.88 * g[g >= 1.7] ** (1 / 6), "k--", lw=1, label="Lube et al. (2004)")
     ax.plot(g, np.where(g <= 0.74, g, 0.74), "k-", lw=1, label="Lajeunesse et al. (2004)")
@@ -407,7 +469,7 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
             continue
         sel = g >= h["a_crit"]
         ax.plot(g[sel], h["c"] * g[sel] ** h["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
-                lw=1.3, label=f"fit μ = {key}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
+                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
     ax.legend(fontsize=7, frameon=False)
     return _save(fig, base)
 
@@ -417,7 +479,7 @@ def figure_spread(rows, fits, base, keys=CLASSIC_KEYS) -> list:
     1.24 a below 1.7, 1.6 a^(1/2) above) and Lajeunesse et al. (solid: 1.35 a below 0.74,
     2.0 a^(1/2) above), and the fitted power law above a_crit (dotted) for each friction.
     The x axis spans the members' aspect ratios (the laws are clipped to it)."""
-    fig, ax, g = _sweep_axes(rows, "(R_f − R0) / R0", keys["a"])
+    fig, ax, g = _sweep_axes(rows, "($R_f$ − $R_0$) / $R_0$", keys["a"])
     _points(ax, rows, keys["runout"], keys["a"])
     ax.plot(g, np.where(g < 1.7, 1.24 * g, 1.6 * np.sqrt(g)), "k--", lw=1, label="Lube et al. (2004)")
     ax.plot(g, np.where(g < 0.74, 1.35 * g, 2.0 * np.sqrt(g)), "k-", lw=1, label="Lajeunesse et al. (2004)")
@@ -427,6 +489,84 @@ def figure_spread(rows, fits, base, keys=CLASSIC_KEYS) -> list:
             continue
         sel = g >= rf.get("a_min", 0.0)
         ax.plot(g[sel], rf["c"] * g[sel] ** rf["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
-                lw=1.3, label=f"fit μ = {key}: runout ∝ a^{rf['b']:.2f}")
+                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: runout ∝ a^{rf['b']:.2f}")
     ax.legend(fontsize=7, frameon=False)
     return _save(fig, base)
+
+
+def _numeric(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _x_key(summary: list, by: list, a_key: str) -> str:
+    """The x axis of figure_axes: of the varied keys but a (a when it is the only one), the
+    numeric one with the most values (the first of those in the sweep file on a tie); a text
+    key (floor kind, law) only when no key is numeric."""
+    keys = [k for k in by if k != a_key] or list(by)
+
+    def rank(k):
+        vals = {json.dumps(e["values"][k], default=str) for e in summary}
+        return (not all(_numeric(e["values"][k]) for e in summary), -len(vals), keys.index(k))
+    return min(keys, key=rank)
+
+
+def figure_axes(summary: list, by: list, base, title: str = "") -> list:
+    """The sweep against the axes it varied: one panel per quantity (sweep.SUMMARY_QUANTITIES
+    with a value), the seed mean of each setting (sweep.summarise) against one varied key
+    (_x_key: a numeric key but a, with the most values), one line per setting of the others, bars
+    the 95 % interval of the mean over the seeds (none from one seed). Text values (floor
+    kinds, laws) are spaced evenly and named on the axis."""
+    from granucol.study.sweep import A_KEY, SUMMARY_QUANTITIES, SYMBOL, label_of
+    xkey = _x_key(summary, by, A_KEY)
+    others = [k for k in by if k != xkey]
+    xs = []
+    for e in summary:
+        if e["values"][xkey] not in xs:
+            xs.append(e["values"][xkey])
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xs)
+    where = (lambda v: v) if numeric else (lambda v: xs.index(v))
+    quantities = [q for q in SUMMARY_QUANTITIES if any(e[q]["mean"] is not None for e in summary)]
+    if not quantities:   # no member arrested: nothing to draw (summary.csv says so)
+        return []
+    ncol = 2 if len(quantities) > 1 else 1
+    nrow = max(-(-len(quantities) // ncol), 1)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 2.8 * nrow + 0.6), squeeze=False)
+    lines = {}
+    for e in summary:
+        lines.setdefault(json.dumps({k: e["values"][k] for k in others}, default=str), []).append(e)
+    for ax, q in zip(axes.flat, quantities):
+        for k, (key, grp) in enumerate(lines.items()):
+            grp = sorted(grp, key=lambda e: where(e["values"][xkey]))
+            x = [where(e["values"][xkey]) for e in grp]
+            y = [np.nan if e[q]["mean"] is None else e[q]["mean"] for e in grp]
+            err = [0.0 if e[q]["ci95"] is None else e[q]["ci95"] for e in grp]
+            label = label_of(json.loads(key)) or "mean over the seeds"
+            ax.errorbar(x, y, yerr=err, marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], ms=4, capsize=3,
+                        color=GROUP_COLOURS[k % len(GROUP_COLOURS)], lw=1, label=label)
+        ax.set_ylabel(SUMMARY_QUANTITIES[q])
+        ax.set_xlabel(SYMBOL.get(xkey, xkey))
+        if not numeric:
+            ax.set_xticks(range(len(xs)), [str(v) for v in xs])
+    for ax in list(axes.flat)[len(quantities):]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if labels:
+        fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize="small",
+                   frameon=False, title="seed means, bars: 95 % interval of the mean", title_fontsize="small")
+    none = [e["label"] for e in summary if not e["arrested"]]
+    if none:   # settings with no deposit to average: said on the figure, not left blank
+        title = (title + "; " if title else "") + f"no member arrested, not drawn: {'; '.join(none)}"
+    if title:
+        fig.suptitle(title, y=0.995, fontsize="small", x=0.02, ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 1.0 - min(0.9 / (2.8 * nrow + 0.6), 0.2)))
+    return _save_tight(fig, base)
+
+
+def _save_tight(fig, base: Path) -> list:
+    base = Path(base)
+    base.parent.mkdir(parents=True, exist_ok=True)
+    paths = [base.with_suffix(".png"), base.with_suffix(".pdf")]
+    fig.savefig(paths[0], dpi=110)
+    fig.savefig(paths[1])
+    plt.close(fig)
+    return paths

@@ -8,13 +8,19 @@ log, stored in the run file (granucol/log), in every checkpoint and in a failed 
 * prepared (at rest): at a check every ``prepare.check_interval``, the mean kinetic energy
   (translational + rotational) per disk is below ``prepare.rest_kinetic_energy`` and the
   column height changed by less than ``prepare.rest_height_change`` since the last check.
-* arrested: at a check every ``run.arrest_window``, the deposit (the largest connected
-  cluster of resting disks, see analysis.py) has a mean kinetic energy per disk below
-  ``run.arrest_kinetic_energy``, its centre height and spread each changed by less than
-  ``run.arrest_extent_change`` since the previous check, and it gained or lost at most
-  max(1, N/1000) disks, and it holds at least ``run.arrest_min_deposit`` (default half) of
-  the disks (else a few disks resting for a moment early in the collapse would pass); the arrest time is that previous check. Loose disks still rolling
-  do not hold the run open. Otherwise the run ends at ``run.max_time``.
+* arrested: checks every ``run.arrest_window``; an interval between two checks is quiet
+  (analysis.quiet_interval) when the deposit (the largest connected cluster of resting
+  disks, see analysis.py) has a mean kinetic energy per disk below
+  ``run.arrest_kinetic_energy``, its centre height, spread and left and right extents each
+  changed by less than ``run.arrest_extent_change``, at most max(1, N/1000) disks joined or
+  left it (its members, not their count: a flank whose disks stop and start swaps members
+  at a steady count), and it holds at least ``run.arrest_min_deposit`` (default half) of the
+  disks (else a few disks resting for a moment early in the collapse would pass). The run
+  is arrested after ``run.arrest_checks`` (3) consecutive quiet intervals, at the check that
+  began them (one quiet interval can be a creeping flank pausing). Loose disks do not hold
+  the run open; those still moving while they touch the deposit (a creeping flank: the pile,
+  analysis.pile_mask, beyond the deposit) are logged at each check and reported at the end.
+  Otherwise the run ends at ``run.max_time``.
 
 Structure: a stage (``_Prepare``, ``_Collapse``) declares its output, its starting state,
 its checks and step limit, and what it writes at the end; one driver, ``run_stage``, owns
@@ -327,7 +333,7 @@ class _Session:
             self.last_wall = _time.monotonic()
         if signum:
             name = signal.Signals(signum).name
-            raise Interrupted(f"interrupted by {name} at t* = {self.save_time:.3f}: checkpoint written to "
+            raise Interrupted(f"stopped by {name} at t* = {self.save_time:.3f}: checkpoint written to "
                               f"{self.ckpt.path}; continue with {self.resume_hint}", signum)
 
     @property
@@ -424,6 +430,22 @@ def _read_packing(cfg: Config, out: Path, resume: bool):
     return load_packing(cfg)
 
 
+def _refusal(cfg: Config, path: Path, diff: list) -> str:
+    """Why a prepared file made with other settings is not collapsed, and the ways on, the
+    one that keeps the file first: a prepared file may be the packing other runs share, so
+    overwriting it is named last, as what it is."""
+    from granucol.pipeline.packing import PACKING_KEYS
+    src = cfg.source or "<config>"
+    rel = os.path.relpath(path, Path(cfg.source).parent) if cfg.source else str(path)
+    collapse_only = not any(k.startswith(PACKING_KEYS + ("floor.",)) for k in diff)
+    keep = (f"to collapse this packing with the new settings, name it in {src}: column.packing = \"file\" "
+            f"and column.packing_file = {json.dumps(rel)} (README, 'One packing, several collapses'); "
+            if collapse_only else "")
+    return (f"{path}: prepared with a different config ({', '.join(diff)} differ); {keep}"
+            f"to prepare a column of its own, give {src} another run.output; 'granucol prepare "
+            f"--overwrite {src}' replaces this file for every run that uses it")
+
+
 def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: bool = False) -> tuple[State, dict]:
     path = cfg.prepared_path
     if not path.exists():
@@ -447,9 +469,7 @@ def _load_prepared(cfg: Config, rep: Reporter, resume: bool = False, overwrite: 
         # the two tests checkpoint.load makes of a checkpoint, with this file's remedy
         diff = config_differences(pf.config(), cfg, "physics")
         if diff:
-            raise GranucolError(
-                f"{path}: prepared with a different config ({', '.join(diff)} differ); "
-                f"run 'granucol prepare --overwrite {cfg.source}'")
+            raise GranucolError(_refusal(cfg, path, diff))
         return pf.state(), pf.parameters
 
 
@@ -666,24 +686,27 @@ class _Collapse(_Stage):
         cfg, state, memo, n = self.cfg, run.sim.state, run.memo, run.sim.state.n
 
         def arrested():
-            dep = analysis.measure_deposit(analysis.above_floor(state.pos, state.floor_top), state.radius,
-                                           state.vel, state.omega, state.mass)
+            rec = analysis.arrest_record(analysis.above_floor(state.pos, state.floor_top), state.radius,
+                                         state.vel, state.omega, state.mass)
             prev, prev_time = memo.dep, memo.time
-            memo.dep, memo.time = dep.as_dict(), state.time
+            memo.dep, memo.time = rec, state.time
             if prev is None:
                 return False
-            tol = cfg.run.arrest_extent_change
-            quiet_now = (dep.kinetic_per_disk < cfg.run.arrest_kinetic_energy
-                         and abs(dep.height - prev["height"]) < tol and abs(dep.spread - prev["spread"]) < tol
-                         and abs(dep.n_deposit - prev["n_deposit"]) <= max(1, n // 1000)
-                         and dep.n_deposit >= cfg.run.arrest_min_deposit * n)
-            if quiet_now:
-                memo.arrest_time = prev_time
+            quiet_now = analysis.quiet_interval(prev, rec, n, cfg.run.arrest_kinetic_energy,
+                                                cfg.run.arrest_extent_change, cfg.run.arrest_min_deposit)
+            memo.quiet_checks = memo.quiet_checks + 1 if quiet_now else 0
+            if memo.quiet_checks == 1:
+                memo.quiet_start = prev_time
+            done = memo.quiet_checks >= cfg.run.arrest_checks
+            if done:
+                memo.arrest_time = memo.quiet_start
             self.rep.detail(f"check t* = {state.time:.2f}: " + (
-                f"deposit {dep.n_deposit} disks, E_kin/N = {dep.kinetic_per_disk:.3g} m g d, "
-                f"H_f = {dep.height:.3f} d, R_f = {dep.spread:.3f} d" if dep.n_deposit
-                else "no disk at rest yet") + (" -> arrested" if quiet_now else ""))
-            return quiet_now
+                f"deposit {rec['n_deposit']} disks (pile {rec['n_pile']}), E_kin/N = "
+                f"{rec['kinetic_per_disk']:.3g} m g d, H_f = {rec['height']:.3f} d, R_f = {rec['spread']:.3f} d"
+                if rec["n_deposit"] else "no disk at rest yet")
+                + (f", quiet {memo.quiet_checks}/{cfg.run.arrest_checks}" if quiet_now else "")
+                + (" -> arrested" if done else ""))
+            return done
         return [(cfg.run.arrest_window, arrested)]
 
     def end(self, run, done):
@@ -694,10 +717,13 @@ class _Collapse(_Stage):
                    "initial_potential_energy": memo.e_start_potential,
                    "wall_seconds": wall, "rebuilds": sim.rebuilds, "steps": state.step,
                    "max_overlap_radius": peak, "max_overlap": peak_d}
-        dep = analysis.measure_deposit(analysis.above_floor(state.pos, state.floor_top), state.radius,
-                                       state.vel, state.omega, state.mass)
+        pos = analysis.above_floor(state.pos, state.floor_top)
+        mask = analysis.deposit_mask(pos, state.radius, state.vel, state.omega)
+        dep = analysis.measure_deposit(pos, state.radius, state.vel, state.omega, state.mass, mask)
+        creep = analysis.creeping(pos, state.radius, state.vel, state.omega, mask)
         say = [f"warning: {text}" for text in   # about the result: --quiet keeps it to the log
-               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out))]
+               analysis.deposit_warnings(dep, state.n, float(self.prep["half_width"]), str(run.out), creep,
+                                         self.cfg.contact.rolling_friction)]
         status = (f"arrested at t* = {memo.arrest_time:.1f}" if done
                   else f"not arrested by t* = {state.time:.1f} (run.max_time)")
         say.append(f"{status}; {wall:.1f} s; largest overlap {peak_d:.3g} d ({peak:.3g} of the "
@@ -742,6 +768,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         stage.resumed(resumed)
         rep.lines[:0] = resumed.log   # the checkpoint's log comes first
         rep.message(f"resuming from {resumed.path} at t* = {state.time:.2f}")
+        _compile_notice(rep, params)
         sim = Simulation(state, params)   # its lists built where the run's last ones were
         if sim.lists_from_last_rebuild:
             sim.rebuilds = int(memo.rebuilds)
@@ -752,6 +779,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
             rep.message(f"no checkpoint at {ses.ckpt.path}: starting from the beginning")
         state, memo = stage.fresh(params, resume, overwrite)
         _check_resources(cfg, state.n, out, stage.config_table, stage.output_interval(), stage.max_time())
+        _compile_notice(rep, params)
         sim = Simulation(state, params)
         stage.arm(sim, memo)
         rep.message(stage.opening(params, state.n))
@@ -799,6 +827,18 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         raise _stopped(exc, ses, rep, run.writer) from None
     ses.ckpt.discard()
     return out
+
+
+def _compile_notice(rep: Reporter, params):
+    """Before the first Simulation of a contact model on a cold numba cache: say that its
+    kernels compile now, about how long, and only once (core.compiling); the first progress
+    line would otherwise come a minute later, unexplained. After every check that can refuse
+    the run, so that a refusal is the only line it prints."""
+    from granucol.core.compiling import notice
+    from granucol.kernels.model import model_of
+    say = notice(model_of(params))
+    if say:
+        rep.message(say)
 
 
 def _stopped(exc: BaseException, ses: _Session, rep: Reporter, writer) -> BaseException:

@@ -63,7 +63,27 @@ from granucol.core.progress import format_duration
 SHORT = {"column.aspect_ratio": "a", "material.friction": "mu", "material.restitution": "eps",
          "column.n_particles": "N", "run.seed": "seed", "column.half_width": "R0",
          "contact.unloading_stiffness": "kU", "contact.stiffness": "kL",
-         "material.wall_friction": "muw", "floor.kind": "floor"}
+         "material.wall_friction": "muw", "floor.kind": "floor",
+         "contact.rolling_friction": "mur", "contact.wall_rolling_friction": "murw",
+         "contact.normal": "normal", "contact.tangential": "tangential",
+         "column.packing": "packing", "floor.glued_diameter": "dg"}
+# how a varied key is written in figure legends, axis labels and the summary table
+SYMBOL = {"column.aspect_ratio": "a", "material.friction": "μ", "material.restitution": "ε",
+          "column.n_particles": "N", "column.half_width": "R0", "contact.rolling_friction": "μr",
+          "contact.wall_rolling_friction": "μr (walls)", "material.wall_friction": "μ (walls)",
+          "floor.kind": "floor", "contact.stiffness": "kL*", "contact.unloading_stiffness": "kU*",
+          "contact.normal": "normal law", "contact.tangential": "tangential law"}
+SEED_KEY, A_KEY = "run.seed", "column.aspect_ratio"
+MIN_ASPECT_RATIOS = 3      # the a-fits (a_crit, b, runout exponent) need this many distinct target a
+# the quantities the summary table and the axes figure give for each setting (seed means)
+# (figure labels in matplotlib's mathtext: a plain "H_f" can lose its underscore on the way)
+SUMMARY_QUANTITIES = {"final_height": "$H_f$ / $R_0$", "final_spread": "$R_f$ / $R_0$",
+                      "runout": "($R_f$ − $R_0$) / $R_0$", "final_height_surface": "$H_f$ / $R_0$ (surface)",
+                      "runout_mass99": "runout, 99 % mass edge", "flank_angle_deg_mean": "flank angle (deg)",
+                      "loose_fraction": "loose share of the disks", "arrest_time": "arrest time t*"}
+# two-sided 95 % Student t quantiles by degrees of freedom (more than 30: 1.96)
+T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
+       10: 2.228, 12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
 SWEEP_KEYS = {"name", "base", "output", "unset", "threads_per_member", "packing"}
 TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio",
                  "aspect_ratio_target", "seed", "initial_height", "final_height",
@@ -81,7 +101,11 @@ TABLE_COLUMNS = ["name", "friction", "restitution", "n_particles", "aspect_ratio
                  "timing_steps", "timing_rebuild", "timing_history", "timing_checks",
                  "timing_frames", "timing_checkpoints", "timing_other", "timing_rebuilds",
                  "timing_particle_steps_per_second", "timing_particle_steps_per_second_in_steps",
-                 "timing_kernel_rate_fraction"]
+                 "timing_kernel_rate_fraction",
+                 # every option that shapes the physics (analysis.deposit.physics_of), and the flank
+                 "physics_wall_friction", "physics_rolling_friction", "physics_wall_rolling_friction",
+                 "physics_normal_law", "physics_tangential_law", "physics_floor", "physics_preparation",
+                 "creeping_particles"]
 FLAT_TOP_TOLERANCE = 1.0   # d: (classic) the centre kept its height when H0 - H_f is below this
 FLAT_TOP_FRACTION = 0.1    # (surface) the centre kept its height when it lost less than this of H0
 FEW_ASPECT_RATIOS = 6      # a fit of a_crit, b (and c) from fewer distinct a gets a caveat
@@ -110,6 +134,14 @@ class Member:
     toml: Path
     run: Path
     n_particles: int = 0   # N of the column (from the geometry), for the time estimate
+    dt: float = 1.0        # its time step (t*): a member's cost grows about as N / dt
+    model: object = None   # its contact model (kernels.model.ContactModel): its kernels to compile
+
+    @property
+    def cost(self) -> float:
+        """Disk-steps per t* (N / dt): what the schedule and the time estimate weigh a member
+        by, so that a column at the paper's stiffness (a shorter dt) counts for its steps."""
+        return max(self.n_particles, 1) / self.dt
 
     @property
     def report_path(self) -> Path:
@@ -374,9 +406,12 @@ def load_sweep(path, quick: bool = False, output=None) -> Sweep:
         if name in names:
             errors.append(f"{path}: members {values} and {names[name]} get the same name {name}")
         names[name] = values
-        from granucol.core.model import column_geometry
+        from granucol.core.model import column_geometry, model_parameters
         n = shared["n"] if shared is not None else column_geometry(built)[0]
-        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5", n))
+        from granucol.kernels.model import model_of
+        prm = model_parameters(built)
+        sw.members.append(Member(name, values, text, toml_path, sw.members_dir / f"{name}.h5", n,
+                                 prm.dt, model_of(prm)))
     if errors:
         raise GranucolError("\n".join(errors))
     if shared is not None:
@@ -431,27 +466,39 @@ _LIVE_LOCK = threading.Lock()
 _STOPPING = threading.Event()   # set on SIGINT/SIGTERM: start no more members
 
 
+PARENT_ENV = "GRANUCOL_SWEEP_PARENT"   # the sweep's pid, given to each member process
+
+
 def _die_with_parent():
-    """In the member process: receive SIGTERM when the sweep process dies (Linux), so a
-    killed sweep leaves checkpoints rather than orphans."""
+    """In the member process, first thing: receive SIGTERM when the sweep process dies (Linux),
+    so a killed sweep leaves checkpoints rather than orphans; a member whose sweep died
+    before this (its parent is no longer the pid in PARENT_ENV) stops at once.
+
+    Done here, after exec, rather than in a preexec_fn: a preexec_fn makes subprocess fork
+    the whole sweep process, and numba's TBB threading layer, loaded in the sweep process,
+    then prints "Attempted to fork from a non-main thread" from its fork handler for every
+    member (members start from the threads of a pool). Without preexec_fn, subprocess starts
+    the member with vfork (or posix_spawn), which runs no fork handlers."""
+    want = os.environ.get(PARENT_ENV)
     try:
         import ctypes
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
     except Exception:   # pragma: no cover - not Linux
-        pass
+        return
+    if want and os.getppid() != int(want):
+        os.kill(os.getpid(), signal.SIGTERM)
 
 
 def run_member(toml: str, threads: int = 1) -> dict:
     """Run one member in a child process; returns {'name', 'status', 'seconds', 'message'}.
     status: 'done', 'failed' (the reason in message and <name>.failed) or 'interrupted'."""
     toml = Path(toml)
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), **{PARENT_ENV: str(os.getpid())})
     t0 = time.time()
     if _STOPPING.is_set():
         return {"name": toml.stem, "status": "interrupted", "seconds": 0.0, "message": "not started"}
     proc = subprocess.Popen([sys.executable, "-m", "granucol.study.sweep", str(toml)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_die_with_parent if os.name == "posix" else None)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     with _LIVE_LOCK:
         _LIVE.add(proc)
     try:
@@ -481,6 +528,8 @@ def member_main(argv=None) -> int:
     from granucol.pipeline.stages import collapse
     from granucol.io.lock import OutputLock
     argv = sys.argv[1:] if argv is None else argv
+    if os.environ.get(PARENT_ENV):
+        _die_with_parent()
     try:
         cfg = load_config(argv[0])
         # a member run twice (a Dask task resubmitted while its first run goes on) waits for
@@ -491,7 +540,7 @@ def member_main(argv=None) -> int:
                 rep = report(run)
             write_atomic(out.with_suffix(".json"), json.dumps(rep, indent=1))
     except (GranucolError, SimulationError) as exc:
-        print(f"granucol: error: {exc}", file=sys.stderr)
+        print(f"granucol: {exc}" if isinstance(exc, Interrupted) else f"granucol: error: {exc}", file=sys.stderr)
         return exc.exit_status
     return 0
 
@@ -575,11 +624,11 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
     threads = threads or sw.threads_per_member
     write_members(sw)
     total = len(sw.members)
-    # the largest members first (a member's cost grows about as N), so that the last minutes
-    # are not one long member alone on one core while the other slots idle
+    # the costliest members first (a member's cost grows about as N / dt: Member.cost), so
+    # that the last minutes are not one long member alone on one core while the others idle
     trouble = {m.name: m.trouble() for m in sw.members}
     _set_aside_damaged(sw, trouble, log)
-    todo = sorted((m for m in sw.members if trouble[m.name]), key=lambda m: -m.n_particles)
+    todo = sorted((m for m in sw.members if trouble[m.name]), key=lambda m: -m.cost)
     skipped = [m.name for m in sw.members if not trouble[m.name]]
     result = {"done": [], "skipped": skipped, "failed": [], "interrupted": []}
     if not todo:
@@ -604,10 +653,13 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
         where = f"{slots} local processes"
     log(f"sweep {sw.name}: {total} members, {len(skipped)} finished already, running {len(todo)} "
         f"on {where}, {threads} numba thread(s) each; members in {sw.members_dir}")
+    if client is None:   # local members share this machine's numba cache
+        for line in cold_models(todo):
+            log(line)
     t0 = time.time()
     finished = len(skipped)
     durations = []
-    done_n, left_n = 0, sum(max(m.n_particles, 1) for m in todo)
+    done_n, left_n = 0.0, sum(m.cost for m in todo)
     try:
         with _Stop() as stop:
             futures = {executor.submit(run_member, str(m.toml), threads): m for m in todo}
@@ -628,10 +680,10 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
                         durations.append(r["seconds"])
                     left = total - finished - len(result["failed"]) - len(result["interrupted"])
                     if r["status"] == "done":
-                        done_n += max(m.n_particles, 1)
-                    left_n -= max(m.n_particles, 1)
-                    # time left: seconds per disk so far (a member's cost grows about as N)
-                    # times the disks still to run, shared among the slots
+                        done_n += m.cost
+                    left_n -= m.cost
+                    # time left: seconds per disk-step so far (Member.cost: N / dt) times
+                    # those still to run, shared among the slots
                     eta = sum(durations) / done_n * left_n / min(slots, max(left, 1)) if durations else math.nan
                     if r["status"] == "done":
                         log(f"[{finished}/{total}] {m.name}: done in {format_duration(r['seconds'])}; "
@@ -648,7 +700,7 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
                     pending = {f for f in pending if not f.cancelled()}
             if stop.signum:
                 name = signal.Signals(stop.signum).name
-                raise Interrupted(f"sweep interrupted by {name}: {finished}/{total} members finished; "
+                raise Interrupted(f"sweep stopped by {name}: {finished}/{total} members finished; "
                                   f"run the same command again to finish the rest", stop.signum)
     finally:
         if client is None:
@@ -656,6 +708,25 @@ def _run_sweep(sw: Sweep, workers, scheduler, log, threads) -> dict:
         else:
             client.close()
     return result
+
+
+def cold_models(members) -> list:
+    """A line for each contact model whose kernels the first of ``members`` using it will
+    compile (core.compiling: a cold numba cache), with about how long: the members are quiet,
+    and without this the first member of a model with rolling resistance took minutes where
+    the others took seconds, unannounced and unforeseen by the time estimate."""
+    from granucol.core.compiling import compile_seconds, model_tag
+    out, seen = [], set()
+    for m in members:
+        if m.model is None or model_tag(m.model) in seen:
+            continue
+        seen.add(model_tag(m.model))
+        seconds = compile_seconds(m.model)
+        if seconds is not None:
+            out.append(f"{m.name}: compiles the kernels of the {model_tag(m.model).replace('__', ' / ')} "
+                       f"model first, about {seconds} s, once (a cold numba cache); the time left "
+                       f"is overestimated until later members, which load them, finish")
+    return out
 
 
 def _set_aside_damaged(sw: Sweep, trouble: dict, log):
@@ -731,42 +802,147 @@ def collect(sw: Sweep) -> tuple:
     return rows, missing
 
 
-def analyse(rows: list, measures: str = None) -> dict:
-    """Per friction: the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top
-    criterion, and a power law of the runout above a_crit, over the members that arrested (a
-    member that did not has no deposit to measure: in this model a column of a few layers can
-    break up entirely into disks rolling away); those are listed as not_arrested. ``measures``:
-    a key of MEASURES (default measures_of(rows))."""
+def _sortable(v):
+    return (0, v, "") if isinstance(v, (int, float)) and not isinstance(v, bool) else (1, 0, str(v))
+
+
+def label_of(values: dict) -> str:
+    """A setting as people read it: 'μ = 0.5, μr = 0.1'."""
+    return ", ".join(f"{SYMBOL.get(k, k)} = {_fmt(v)}" for k, v in values.items())
+
+
+def varied_keys(axes: dict) -> list:
+    """The axes that take more than one value, but the seed (over which results are averaged)."""
+    return [k for k, v in axes.items() if k != SEED_KEY and len({json.dumps(x) for x in v}) > 1]
+
+
+def group_rows(rows: list, by) -> list:
+    """[(values, rows)]: the rows split by the keys ``by`` (each a varied sweep key, which
+    member_row puts in every row), in sorted order of their values."""
+    out = {}
+    for r in rows:
+        values = {k: r.get(k) for k in by}
+        out.setdefault(json.dumps(values, default=str), (values, []))[1].append(r)
+    return sorted(out.values(), key=lambda g: [_sortable(v) for v in g[0].values()])
+
+
+def _targets(rows: list, a_key: str) -> int:
+    """How many distinct aspect ratios the rows were built at (the target a; the measured a
+    where a row has no target): seeds of one target are one a, not several."""
+    return len({round(r["aspect_ratio_target"] if r.get("aspect_ratio_target") is not None
+                      else r[a_key], 9) for r in rows})
+
+
+def analyse(rows: list, measures: str = None, by=()) -> dict:
+    """Per friction and per setting of the keys ``by`` (the varied keys but a and the seed):
+    the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top criterion, and a
+    power law of the runout above a_crit, over the members that arrested (a member that did
+    not has no deposit to measure: in this model a column of a few layers can break up
+    entirely into disks rolling away); those are listed as not_arrested. A group built at
+    fewer than MIN_ASPECT_RATIOS distinct a gets no fit (``a_fit`` False and why in
+    ``no_fit``): a law in a cannot be told from one or two a. ``measures``: a key of MEASURES
+    (default measures_of(rows)). Keys: the friction ('0.5') when ``by`` is empty, else the
+    member-name form of the setting ('mu0.5_mur0.1')."""
     from granucol.analysis import fit
     keys = MEASURES[measures or measures_of(rows)]
+    by = [k for k in by if k not in ("material.friction", A_KEY, SEED_KEY)]
     out = {}
     for mu in sorted({r["friction"] for r in rows}):
-        every = [r for r in rows if r["friction"] == mu]
-        sel = [r for r in every if r["arrested"]]
-        a = [r[keys["a"]] for r in sel]
-        f = fit.fit_piecewise(a, [r[keys["height"]] for r in sel])
-        ac = f["a_crit"] if f["a_crit"] is not None else 0.0
-        n_a = len({round(x, 9) for x in a})
-        caveat = None
-        if f["a_crit"] is not None and n_a < FEW_ASPECT_RATIOS:
-            caveat = (f"mu = {_fmt(mu)}: a_crit and b from {len(sel)} members at {n_a} aspect ratios (fewer "
-                      f"than {FEW_ASPECT_RATIOS}; {f.get('n_boot', 0)} of {f.get('n_boot_drawn', 0)} bootstrap "
-                      f"resamplings had the 3 distinct a a fit needs): take them as rough; add aspect ratios "
-                      f"around a_crit (or seeds) for a fit to quote")
-        elif f["a_crit"] is None:
-            caveat = (f"mu = {_fmt(mu)}: {len(sel)} arrested members, too few for the fit (it needs 3); "
-                      f"add aspect ratios")
-        out[_fmt(mu)] = {"friction": mu, "members": len(sel), "aspect_ratios": n_a, "caveat": caveat,
-                         "not_arrested": [r["name"] for r in every if not r["arrested"]],
-                         "height_fit": f,
-                         "flat_top": fit.direct_a_crit(a, [r[keys["flat_top"]] for r in sel]),
-                         "runout_fit": fit.power_law(a, [r[keys["runout"]] for r in sel], ac)}
+        for values, every in group_rows([r for r in rows if r["friction"] == mu], by):
+            values = {"material.friction": mu, **values}
+            key = _fmt(mu) if not by else member_name(values)
+            sel = [r for r in every if r["arrested"]]
+            a = [r[keys["a"]] for r in sel]
+            n_a = len({round(x, 9) for x in a})
+            targets = _targets(every, keys["a"])
+            entry = {"friction": mu, "values": values, "label": label_of(values), "members": len(sel),
+                     "aspect_ratios": n_a, "caveat": None,
+                     "not_arrested": [r["name"] for r in every if not r["arrested"]]}
+            if targets < MIN_ASPECT_RATIOS:
+                entry.update(a_fit=False, no_fit=(
+                    f"{entry['label']}: the members were built at {targets} aspect ratio"
+                    f"{'s' if targets != 1 else ''}; fits in a need {MIN_ASPECT_RATIOS}"),
+                    height_fit={"n_points": len(sel), "a_crit": None, "b": None, "c": None},
+                    flat_top=None, runout_fit={"b": None, "c": None, "n_points": len(sel)})
+                out[key] = entry
+                continue
+            f = fit.fit_piecewise(a, [r[keys["height"]] for r in sel])
+            ac = f["a_crit"] if f["a_crit"] is not None else 0.0
+            if f["a_crit"] is not None and n_a < FEW_ASPECT_RATIOS:
+                entry["caveat"] = (
+                    f"{_caveat_label(entry, by)}: a_crit and b from {len(sel)} members at {n_a} aspect ratios "
+                    f"(fewer than {FEW_ASPECT_RATIOS}; {f.get('n_boot', 0)} of {f.get('n_boot_drawn', 0)} "
+                    f"bootstrap resamplings had the 3 distinct a a fit needs): take them as rough; add aspect "
+                    f"ratios around a_crit (or seeds) for a fit to quote")
+            elif f["a_crit"] is None:
+                entry["caveat"] = (f"{_caveat_label(entry, by)}: {len(sel)} arrested members, too few for "
+                                   f"the fit (it needs 3); add aspect ratios")
+            entry.update(a_fit=True, height_fit=f,
+                         flat_top=fit.direct_a_crit(a, [r[keys["flat_top"]] for r in sel]),
+                         runout_fit=fit.power_law(a, [r[keys["runout"]] for r in sel], ac))
+            out[key] = entry
     return out
 
 
+def _caveat_label(entry: dict, by) -> str:
+    return f"mu = {_fmt(entry['friction'])}" if not by else entry["label"]
+
+
+def _interval(xs: list) -> dict:
+    """Mean, standard deviation, the half-width of the 95 % Student-t interval of the mean
+    (None from one value), min, max and n of the finite values ``xs``."""
+    xs = [float(x) for x in xs if x is not None and math.isfinite(float(x))]
+    n = len(xs)
+    if not n:
+        return {"mean": None, "sd": None, "ci95": None, "min": None, "max": None, "n": 0}
+    mean = sum(xs) / n
+    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (n - 1)) if n > 1 else None
+    t = T95[max(k for k in T95 if k <= n - 1)] if 1 < n <= 31 else 1.96
+    return {"mean": mean, "sd": sd, "ci95": t * sd / math.sqrt(n) if sd is not None else None,
+            "min": min(xs), "max": max(xs), "n": n}
+
+
+def summarise(rows: list, by) -> list:
+    """One entry per setting of the varied keys ``by`` (varied_keys: every axis but the
+    seed): the members, how many arrested, and for each SUMMARY_QUANTITIES its statistics
+    over the arrested members (the seeds; _interval). A member that did not arrest has no
+    deposit to average and is named in ``not_arrested``."""
+    out = []
+    for values, grp in group_rows(rows, by):
+        sel = [r for r in grp if r["arrested"]]
+        entry = {"values": values, "label": label_of(values) or "all members", "members": len(grp),
+                 "arrested": len(sel), "not_arrested": [r["name"] for r in grp if not r["arrested"]],
+                 "seeds": sorted({r.get("seed") for r in grp}, key=_sortable)}
+        for q in SUMMARY_QUANTITIES:
+            if q == "loose_fraction":
+                xs = [r["loose_particles"] / r["n_particles"] for r in sel
+                      if r.get("loose_particles") is not None and r.get("n_particles")]
+            else:
+                xs = [r.get(q) for r in sel]
+            entry[q] = _interval(xs)
+        out.append(entry)
+    return out
+
+
+def summary_table(summary: list, by) -> str:
+    """The summary as CSV text: the setting, the counts, mean / ci95 / sd / n of each quantity."""
+    cols = list(by) + ["members", "arrested"] + [f"{q}_{s}" for q in SUMMARY_QUANTITIES
+                                                  for s in ("mean", "ci95", "sd", "n")]
+    table = io.StringIO(newline="")
+    w = csv.writer(table)
+    w.writerow(cols)
+    for e in summary:
+        w.writerow([e["values"].get(k) for k in by] + [e["members"], e["arrested"]]
+                   + ["" if e[q][s] is None else e[q][s] for q in SUMMARY_QUANTITIES
+                      for s in ("mean", "ci95", "sd", "n")])
+    return table.getvalue()
+
+
 def write_results(sw: Sweep, figures: bool = True) -> dict:
-    """results.csv, results.json (rows, fits, unfinished members) and Figures 3 and 4 in the
-    sweep's output folder; returns the JSON document."""
+    """results.csv, results.json (rows, fits, summary, unfinished members), summary.csv (seed
+    means and intervals per setting of the varied axes), the figure of those against the
+    varied axes (fig_axes) and, where a varies, Figures 3 and 4 in the sweep's output folder;
+    returns the JSON document."""
     rows, missing = collect(sw)
     varied = [k for k in sw.axes if k not in TABLE_COLUMNS]
     cols = ["name"] + varied + TABLE_COLUMNS[1:]
@@ -776,24 +952,38 @@ def write_results(sw: Sweep, figures: bool = True) -> dict:
     w.writeheader()
     for r in rows:
         w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
+    by = varied_keys(sw.axes)
+    fit_by = [k for k in by if k not in ("material.friction", A_KEY)]
     measures = measures_of(rows)
-    fits = analyse(rows, measures) if rows else {}
+    fits = analyse(rows, measures, fit_by) if rows else {}
+    summary = summarise(rows, by) if rows else []
     cpu = sum((r.get("wall_seconds") or 0.0) + (r.get("prepare_wall_seconds") or 0.0) for r in rows)
     warnings = [f"{r['name']}: {w}" for r in rows for w in r.get("warnings") or []]
     warnings += [f["caveat"] for f in fits.values() if f.get("caveat")]
     doc = {"sweep": sw.name, "source": str(sw.source), "members": len(sw.members),
            "finished": len(rows), "unfinished": missing, "columns": cols, "rows": rows,
            "measures": measures, "measure_keys": MEASURES[measures], "fits": fits,
+           "varied": by, "summary": summary,
            "member_seconds_total": cpu, "flat_top_tolerance_d": FLAT_TOP_TOLERANCE,
            "flat_top_fraction": FLAT_TOP_FRACTION, "warnings": warnings, "figures": []}
     if measures == "surface":   # the classic estimators too, to compare with earlier tables
-        doc["fits_classic"] = analyse(rows, "classic")
+        doc["fits_classic"] = analyse(rows, "classic", fit_by)
     if figures and rows:
-        from granucol.analysis.plotting import figure_height, figure_spread
+        from granucol.analysis.plotting import figure_axes, figure_height, figure_spread
         keys = MEASURES[measures]
-        doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height", keys)]
-        doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread", keys)]
+        for values, grp in group_rows(rows, fit_by):
+            for r in grp:   # the legend's name of each member's setting (friction and fit_by)
+                r["group"] = label_of({"material.friction": r["friction"], **values})
+        if _targets(rows, keys["a"]) >= 2:   # Figures 3 and 4 are against a
+            doc["figures"] = [str(p) for p in figure_height(rows, fits, sw.output / "fig3_height", keys)]
+            doc["figures"] += [str(p) for p in figure_spread(rows, fits, sw.output / "fig4_spread", keys)]
+        if by:
+            doc["figures"] += [str(p) for p in figure_axes(summary, by, sw.output / "fig_axes",
+                                                           title=f"sweep {sw.name}")]
+        for r in rows:
+            r.pop("group", None)
     write_atomic(sw.output / "results.csv", table.getvalue())
+    write_atomic(sw.output / "summary.csv", summary_table(summary, by))
     write_atomic(sw.output / "results.json", json.dumps(doc, indent=1, default=str))
     return doc
 
@@ -802,20 +992,45 @@ def _g(v) -> str:
     return "-" if v is None else f"{v:.3g}"
 
 
+def _mean_ci(s: dict) -> str:
+    if s["mean"] is None:
+        return "-"
+    return f"{s['mean']:.3g}" + (f" ± {s['ci95']:.2g}" if s["ci95"] is not None else "")
+
+
+SUMMARY_PRINTED = ("final_height", "final_spread", "runout", "loose_fraction", "arrest_time")
+
+
 def format_summary(doc: dict) -> str:
     lines = [f"sweep {doc['sweep']}: {doc['finished']}/{doc['members']} members finished"]
+    no_fit = [f for f in doc["fits"].values() if f.get("a_fit") is False]
+    if no_fit:
+        lines.append(f"  no fit in a: {no_fit[0]['no_fit']}" + (
+            f" (and {len(no_fit) - 1} more settings)" if len(no_fit) > 1 else ""))
     for key, f in doc["fits"].items():
+        if f.get("a_fit") is False:
+            continue
+        name = f"mu = {key}" if "label" not in f or key == _fmt(f["friction"]) else f["label"]
         h = f["height_fit"]
         if h["a_crit"] is None:
-            lines.append(f"  mu = {key}: {f['members']} members, too few for the fit")
+            lines.append(f"  {name}: {f['members']} members, too few for the fit")
             continue
         pm = lambda v, s: f"{v:.3g}" + (f" +/- {s:.2g}" if s is not None else "")  # noqa: E731
         ft = f["flat_top"]
         rough = " (rough: few aspect ratios, see the warning)" if f.get("caveat") else ""
-        lines.append(f"  mu = {key}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}{rough}, "
+        lines.append(f"  {name}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}{rough}, "
                      f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
                      f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}"
                      + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
+    summary = doc.get("summary") or []
+    if summary and doc.get("varied"):
+        heads = ["setting", "arrested"] + [SUMMARY_QUANTITIES[q].replace("$", "") for q in SUMMARY_PRINTED]
+        body = [[e["label"], f"{e['arrested']}/{e['members']}"] + [_mean_ci(e[q]) for q in SUMMARY_PRINTED]
+                for e in summary]
+        widths = [max(len(str(x)) for x in col) for col in zip(heads, *body)]
+        lines.append("  seed means ± 95 % interval (Student t over the arrested members; summary.csv):")
+        for row in [heads] + body:
+            lines.append("    " + "  ".join(str(x).ljust(wd) for x, wd in zip(row, widths)).rstrip())
     failed = [m for m in doc["unfinished"] if m["why"] not in TO_RUN]
     for m in failed:
         lines.append(f"  failed: {m['name']} ({m['why']})")
