@@ -165,7 +165,7 @@ def _check_resources(cfg: Config, n: int, out: Path, prefix: str, interval: floa
             f"{where}run.neighbor_skin = {cfg.run.neighbor_skin!r}: {n} disks would need about "
             f"{need / 1e9:.3g} GB for their neighbour lists (about "
             f"{estimated_pairs(n, cfg.material.size_spread, cfg.run.neighbor_skin):.3g} pairs), more "
-            f"than the {have / 1e9:.3g} GB available; use a skin of a fraction of a disk (default 0.3) "
+            f"than the {have / 1e9:.3g} GB available; use a skin of a fraction of a disk (default {Config().run.neighbor_skin:g}) "
             f"or fewer disks")
     frames = math.floor(max_time / interval) + 2
     size = frames * (FRAME_SERIES * 8.0 * n + len(ENERGY_NAMES) * 24.0)
