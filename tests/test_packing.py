@@ -230,7 +230,7 @@ def test_sweep_sharing_one_packing_runs_resumes_and_reports(tmp_path, tiny_run, 
         assert sorted(a) == sorted(b)
         assert all(np.array_equal(a[k], b[k], equal_nan=np.asarray(a[k]).dtype.kind == "f") for k in a), row["name"]
     assert any(w.startswith("mu") and "loose" in w for w in doc["warnings"])   # members' warnings
-    assert "shared" in out_.getvalue() and "mu = 0.3" in out_.getvalue()
+    assert "shared" in out_.getvalue() and "μ = 0.3" in out_.getvalue()   # the summary names the setting
 
 
 def test_sweep_packing_refuses_packing_axes_and_missing_files(tmp_path, tiny_run):

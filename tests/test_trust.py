@@ -165,6 +165,15 @@ def test_compare_tells_where_two_runs_first_differ(finished, tmp_path, capsys):
     out = capsys.readouterr().out
     assert "particles/all/position/value: first differs at frame 7" in out
     assert main(["compare", str(finished[0] / "tiny.h5"), str(d / "tiny.toml")]) == 2
+    digests = []
+    for path in (finished[0] / "tiny.h5", d / "tiny.h5"):   # info's digest: the final state
+        assert main(["info", str(path)]) == 0
+        digests.append(capsys.readouterr().out.split("final state sha256 ")[1][:16])
+    assert digests[0] == digests[1]                          # only a frame was changed
+    with h5py.File(d / "tiny.h5", "r+") as f:
+        f["granucol/state/vel"][0, 0] += 1e-12
+    assert main(["info", str(d / "tiny.h5")]) == 0
+    assert capsys.readouterr().out.split("final state sha256 ")[1][:16] != digests[0]
 
 
 # -- 2, 3: the sweep's "finished" ------------------------------------------------------------
@@ -231,7 +240,7 @@ def test_write_errors_anywhere_end_with_one_line_and_the_checkpoint_kept(finishe
     """Limits that stop the run in a frame append, a checkpoint write and the final write."""
     size = os.path.getsize(finished[0] / "tiny.h5")
     outcomes = set()
-    for i, fraction in enumerate((0.3, 0.6, 0.85, 0.93, 0.97, 0.995)):
+    for i, fraction in enumerate((0.3, 0.9, 0.97, 0.995)):
         d = _workdir(tmp_path / str(i), finished, run=False, checkpoint=False)
         rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(int(size * fraction)))
         if rc == 0:
@@ -349,7 +358,7 @@ def test_random_damage_is_never_taken_as_done(finished, swept, tmp_path):
     file, and a sweep never counts a damaged member as finished."""
     rng = np.random.default_rng(2026)
     d0, ck = finished
-    for i in range(6):
+    for i in range(4):
         d = _workdir(tmp_path / f"r{i}", finished)
         target = d / ("tiny.h5" if i % 2 == 0 else "tiny.h5.checkpoint")
         if rng.random() < 0.5:

@@ -603,7 +603,8 @@ def run_summary(run) -> str:
     creator = f["h5md/creator"].attrs
     h5md = ".".join(str(v) for v in f["h5md"].attrs["version"])
     from granucol.io.runfile import _plain
-    made = f"granucol {_plain(creator['version'])}, H5MD {h5md}, by {_plain(f['h5md/author'].attrs['name'])}"
+    made = (f"granucol {_plain(creator['version'])}, H5MD {h5md}, by {_plain(f['h5md/author'].attrs['name'])}; "
+            f"final state sha256 {run.state_digest()[:16]}")
     if run.stage == "collapse":
         state = run.state()   # what analyze reads: the end from the final state itself
         ended = (f"arrested at t* = {attrs.get('arrest_time', math.nan):.1f}" if attrs.get("arrested")

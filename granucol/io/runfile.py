@@ -592,6 +592,16 @@ class RunFile:
             raise GranucolError(f"{self.path}: damaged log ({_short(exc)})") from None
         return text.split("\n") if text else []
 
+    def state_digest(self) -> str:
+        """SHA-256 of the final state (of a checkpoint: its state), every array of it by name
+        in file order: two runs that end bit for bit alike have the same digest."""
+        h = hashlib.sha256()
+        s = self._state_group()["state"]
+        for name in sorted(s):
+            h.update(name.encode())
+            h.update(np.ascontiguousarray(s[name][()]).tobytes())
+        return h.hexdigest()
+
     def timing(self):
         """The stage's time breakdown (core/timing.breakdown: seconds per section, rate), or
         None for files written before it was recorded."""
