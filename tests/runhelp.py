@@ -1,5 +1,7 @@
 """Helpers of the run-survival tests: the command line in a subprocess, and comparing files."""
 import os
+import resource
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -76,3 +78,12 @@ def assert_same_run(a, b, ignore=()):
 
 def _floaty(v):
     return np.asarray(v).dtype.kind == "f"
+
+
+def limit_file_size(limit):
+    """A preexec_fn for run_cli: files of the child may grow to ``limit`` bytes, as on a
+    full disk (write() then fails with EFBIG instead of killing the process)."""
+    def pre():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    return pre

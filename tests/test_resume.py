@@ -1,6 +1,5 @@
 """Runs that survive: SIGKILL at random moments and in the middle of checkpoint writes,
 SIGINT/SIGTERM, a full disk; every resumed run ends bit-identical to an uninterrupted one."""
-import resource
 import shutil
 import signal
 import time
@@ -10,7 +9,7 @@ import pytest
 
 from granucol.cli import main
 from granucol.io.runfile import RunFile
-from runhelp import assert_same_run, cli, run_cli, run_here, survival_toml
+from runhelp import assert_same_run, cli, limit_file_size, run_cli, run_here, survival_toml
 
 FILES = ("tiny_prepared.h5", "tiny.h5")
 
@@ -170,18 +169,11 @@ def test_sigint_and_sigterm_write_a_checkpoint_and_say_how_to_resume(reference, 
         assert "arrested at" in log[-1] or "settled at" in log[-1]
 
 
-def _limit_file_size(limit):
-    def pre():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # write() fails with EFBIG instead
-    return pre
-
-
 def test_full_disk_gives_a_clear_error_and_keeps_the_last_checkpoint(reference, tmp_path):
     d = _fresh(tmp_path)
     shutil.copy(reference / "tiny_prepared.h5", d)
     # files may grow to 150 kB: the collapse file and its checkpoints outgrow that mid-run
-    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(150_000))
+    rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=limit_file_size(150_000))
     assert rc == 1, err
     assert "File too large" in err and "the last good checkpoint" in err and "--resume" in err
     assert err.count("\n") == 1 and "Traceback" not in err

@@ -5,7 +5,6 @@ the config file and key; a foreign file at the output is never replaced; a resum
 equals the uninterrupted one in everything but its log and wall times."""
 import json
 import os
-import resource
 import shutil
 import signal
 
@@ -16,7 +15,7 @@ import pytest
 from granucol.cli import main
 from granucol.io.compare import compare_runs
 from granucol.io.runfile import RunFile, damage, kind_of
-from runhelp import run_cli, survival_toml
+from runhelp import limit_file_size, run_cli, survival_toml
 
 CHECKPOINTS = "checkpoint_interval = 4.0\n"
 
@@ -229,20 +228,13 @@ def test_a_truncated_member_report_is_written_again(swept, tmp_path):
 
 
 # -- 4: write errors at every point ------------------------------------------------------------
-def _limit_file_size(limit):
-    def pre():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # write() fails with EFBIG instead
-    return pre
-
-
 def test_write_errors_anywhere_end_with_one_line_and_the_checkpoint_kept(finished, tmp_path):
     """Limits that stop the run in a frame append, a checkpoint write and the final write."""
     size = os.path.getsize(finished[0] / "tiny.h5")
     outcomes = set()
     for i, fraction in enumerate((0.3, 0.9, 0.97, 0.995)):
         d = _workdir(tmp_path / str(i), finished, run=False, checkpoint=False)
-        rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=_limit_file_size(int(size * fraction)))
+        rc, _, err = run_cli(["collapse", "tiny.toml", "--quiet"], d, preexec_fn=limit_file_size(int(size * fraction)))
         if rc == 0:
             continue
         assert rc == 1, err
