@@ -41,12 +41,14 @@ def heaps(tmp_path_factory):
     runs = [(HEAP, (mu, mu_r)) for mu, mu_r in ((0.57, 0.0), (0.57, 0.1), (0.57, 0.2), (0.3, 0.0), (0.3, 0.2))]
     runs.append((HEAP_GLUED, ("glued", 0.57, 0.0)))
     for sweep_file, key in runs:
-        members = {m.name: m for m in load_sweep(sweep_file).members}
         mu, mu_r = key[-2:]
-        name = f"seed1_mu{mu:g}_rolling_friction{mu_r:g}_a0.5"
-        cfg = d / sweep_file.stem / f"{name}.toml"
+        want = {"run.seed": 1, "material.friction": mu, "contact.rolling_friction": mu_r,
+                "column.aspect_ratio": 0.5}
+        (member,) = [m for m in load_sweep(sweep_file).members
+                     if all(m.values.get(k, v) == v for k, v in want.items())]
+        cfg = d / sweep_file.stem / f"{member.name}.toml"
         cfg.parent.mkdir(exist_ok=True)
-        cfg.write_text(members[name].text)
+        cfg.write_text(member.text)
         granucol.collapse(granucol.load_config(cfg), quiet=True)
         with granucol.open_run(cfg.with_suffix(".h5")) as run:
             out[key] = run.report()
