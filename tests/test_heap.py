@@ -4,7 +4,9 @@ at the recommended speed settings) against the sliding friction mu and the rolli
 mu_r, and one member of heap_glued.toml (the same column on the glued floor). Six runs of about
 20-40 s each on 2 cores.
 
-Asserted, with numbers from the sweep (docs/contact_properties/heap.csv; docs/contact_properties.md,
+Every heap arrests but those on the flat floor without rolling resistance, whose flanks keep
+losing disks that roll away (the arrest waits for the deposit's members to stop changing over
+three check intervals): those end arrested or say why not. Asserted, with numbers from the sweep (docs/contact_properties/heap.csv; docs/contact_properties.md,
 "Angle of repose of a heap"): the angle grows with mu_r and with mu; at mu_r = 0 on the flat
 floor disks roll away and the flanks are low, and the glued floor, which stops them, raises
 them; and the angle at (mu = 0.57, mu_r = 0.2) is the
@@ -61,7 +63,11 @@ def angle(rep):
 
 def test_heaps_arrest_with_both_flanks_measured(heaps):
     for key, rep in heaps.items():
-        assert rep["arrested"], key
+        rolls_off = key[-1] == 0.0 and key[0] != "glued"
+        if rolls_off:   # flat floor, mu_r = 0: disks keep rolling off the flank; said if not arrested
+            assert rep["arrested"] or any("not arrested" in w or "creeping" in w for w in rep["warnings"]), key
+        else:
+            assert rep["arrested"], key
         f = rep["flank_angle_deg"]
         assert f["left"] > 0 and f["right"] > 0, key
         # the flanks are the failed edges of a column of H0 = 0.5 R0 = 19.5 d
