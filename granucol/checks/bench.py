@@ -144,7 +144,6 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
     from granucol.kernels import cells, history
     from granucol.kernels.step import FORCES_ONLY
     p, d, k = sim.params, sim.slots, sim.kernels
-    keys, rows = sim._live_rows()
     disks, lists, contacts, books = sim._tuples()
     radius, mass, inv_mass, inv_inertia, ref_x, ref_y = disks[8:]
     x, y, vx, vy, omega, fx, fy, torque = (a.copy() for a in disks[:8])
@@ -159,11 +158,9 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         cells.spatial_order(pos, d["radius"], p.neighbor_skin)
         cells.neighbor_lists(pos, d["radius"], p.neighbor_skin, sim.ids, sim.fixed_from)
 
-    def hist_():
-        tk, tr, shift = history.build_table(keys, rows)
+    def hist_():   # what a rebuild does: the previous pairs' history carried to a list
         out = np.empty((sim.model.width, pi.size))
-        history.fetch(tk, tr, shift, pi, pj, sim.ids, sim.n_all, out)
-        history.active_rows(pi, pj, sim.ids, sim.n_all, sim._hist)
+        history.carry(*sim._previous_pairs(), sim.ids, np.asarray(pair_start, np.int64), pj, out)
 
     def contacts_():
         k.pair_forces(x, y, vx, vy, omega, radius, inv_mass, pair_start, pj, h_n, h_t, h_r,

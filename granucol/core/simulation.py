@@ -502,13 +502,10 @@ class Simulation:
         self._rebuild_now()
         self._push()
 
-    def _live_rows(self, by_key: bool = True):
-        """The live contacts as (keys [K], rows [K, H]), sorted by key (for files); in pair
-        order with ``by_key`` False (a rebuild's table does not need the order)."""
+    def _live_rows(self):
+        """The live contacts as (keys [K], rows [K, H]), sorted by key (for files)."""
         pi, pj = self._lists[3:5]
         keys, rows = history.active_rows(pi, pj, self.ids, self.n_all, self._hist)
-        if not by_key:
-            return keys, rows
         order = np.argsort(keys, kind="stable")
         return keys[order], rows[order]
 
