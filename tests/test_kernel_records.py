@@ -30,7 +30,7 @@ def test_a_parallel_kernel_writes_through_its_record():
     k = kernels(ContactModel())
     n = 7
     block = np.zeros((2, n))           # x and y as the rows of one block, as the Simulation has them
-    ones = [np.ones(n) for _ in range(12)]
+    ones = [np.ones(n) for _ in range(13)]
     disks = Disks(block[0], block[1], *ones)
     prm = np.zeros(len(ContactModel().parameter_names))
     prm[DT] = 0.5

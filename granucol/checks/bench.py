@@ -143,7 +143,7 @@ def _state_bytes(sim: Simulation) -> int:
 def kernel_shares(sim: Simulation, repeats=20) -> dict:
     """Seconds per step of each kernel, timed alone on the current state, and their shares."""
     from granucol.kernels import cells, history
-    from granucol.kernels.step import FORCES_ONLY
+    from granucol.kernels.step import ALL_PAIRS, FORCES_ONLY
     p, d, k = sim.params, sim.slots, sim.kernels
     disks, lists, hist, walls, books = sim._records()
     # the kernels run on copies of everything they write (the run's state stays as it was)
@@ -161,7 +161,7 @@ def kernel_shares(sim: Simulation, repeats=20) -> dict:
         history.carry(*sim._previous_pairs(), sim.ids, np.asarray(pair_start, np.int64), pj, out)
 
     def contacts_():
-        k.pair_forces(disks, lists, hist, books, sim.prm, 0.0)
+        k.pair_forces(disks, lists, hist, books, sim.prm, 0.0, ALL_PAIRS)
 
     def walls_gather():
         k.gather(disks, lists, hist, walls, books, sim.prm, 0.0, FORCES_ONLY)

@@ -223,6 +223,10 @@ class Run:
     arrest_checks: int = _key(3, "-", "... and all of this many consecutive check intervals were quiet (the deposit's members and extents unchanged): one quiet interval can be a creeping flank pausing", lambda v: None if isinstance(v, int) and 1 <= v <= 100 else "must be an integer in [1, 100]")
     arrest_min_deposit: float = _key(0.5, "-", "... and the deposit holds at least this fraction of the disks (a few disks resting early do not end the run)", lambda v: None if 0 <= v <= 1 else "must be in [0, 1]")
     arrest_max_creeping: float = _key(0.02, "-", "... and at most this fraction of the disks (and at least one) still move while they touch it: a flank still creeping holds the run open (1: it never does)", lambda v: None if 0 <= v <= 1 else "must be in [0, 1]")
+    sleep: bool = _key(False, "-", "collapse only: resting disks fall asleep (frozen, like a glued disk, until their forces change: docs/sleep.md); off keeps the paper's model bit for bit")
+    sleep_speed: float = _key(0.005, "sqrt(g d)", "... a disk slower than this (speed plus spin times radius) is quiet (a quarter of the deposit's rest speed)", _positive)
+    sleep_time: float = _key(1.0, "t*", "... and falls asleep after being quiet this long", _positive)
+    wake_force: float = _key(0.5, "m g", "... a sleeper wakes when its net force, or its torque / r, moves from what it was when it fell asleep by more than this many times its weight (a resting disk's net force vibrates by 0.1-0.5 m g)", _positive)
     progress_interval: float = _key(10.0, "s", "wall-clock seconds between progress lines on stderr", _positive)
     checkpoint_interval: float = _key(0.0, "t*", "simulated time between checkpoints (<output>.checkpoint, for --resume); 0: none on this count", _non_negative)
     checkpoint_wall_seconds: float = _key(300.0, "s", "wall-clock seconds between checkpoints (whichever of the two comes first); 0: none on this count", _non_negative)
@@ -311,7 +315,7 @@ MAX_PACKING = math.pi / (2.0 * math.sqrt(3.0))   # densest packing of equal disk
 TABLES = {"material": Material, "contact": Contact, "column": Column, "floor": Floor,
           "prepare": Prepare, "pour": Pour, "run": Run}
 
-_TYPE_NAMES = {float: "a number", int: "an integer", str: "a string"}
+_TYPE_NAMES = {float: "a number", int: "an integer", str: "a string", bool: "true or false"}
 
 
 def _base_type(f: dataclasses.Field):
@@ -323,6 +327,11 @@ def _base_type(f: dataclasses.Field):
 
 
 def _coerce(value: Any, typ, where: str, errors: list, strict: bool = True):
+    if typ is bool:
+        if not isinstance(value, bool):
+            errors.append(f"{where} = {value!r}: must be {_TYPE_NAMES[bool]}")
+            return None
+        return value
     if typ is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             errors.append(f"{where} = {value!r}: must be {_TYPE_NAMES[float]}")
@@ -605,7 +614,9 @@ def keys_markdown() -> str:
     for tname, cls in TABLES.items():
         for f in dataclasses.fields(cls):
             default = f.default
-            shown = "—" if default is None else (f"{default:.6g}" if isinstance(default, float) else repr(default) if isinstance(default, str) else str(default))
+            shown = ("—" if default is None else str(default).lower() if isinstance(default, bool)
+                     else f"{default:.6g}" if isinstance(default, float)
+                     else repr(default) if isinstance(default, str) else str(default))
             rows.append(f"| `{tname}.{f.name}` | {f.metadata['unit']} | {shown} | {f.metadata['doc']} |")
     return "\n".join(rows)
 

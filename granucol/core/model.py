@@ -80,6 +80,15 @@ class ModelParameters:
     damping_tangential: float = 0.0         # gamma_t of the linear_history law, 1/t*
     rolling_friction: float = 0.0           # mu_r, disk-disk (contact.rolling_friction)
     wall_rolling_friction: float = 0.0      # mu_r, disk-floor and disk-wall
+    # resting disks asleep (run.sleep; kernels/step.py "Sleep"): off when sleep_steps is 0
+    sleep_speed: float = 0.0    # sqrt(g d): a disk slower than this (|v| + |omega| r) is quiet...
+    sleep_steps: int = 0        # ... and falls asleep after this many quiet steps in a row
+    wake_force: float = 0.0     # m g: a sleeper wakes when its net force (torque / r) exceeds this
+
+    @property
+    def sleeps(self) -> bool:
+        """Whether resting disks fall asleep (the kernels are then built with the sleep code)."""
+        return self.sleep_steps > 0
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -120,11 +129,12 @@ def max_dt_fraction(params: ModelParameters) -> float:
     return STABLE_OMEGA_DT[regime] / tc_omega
 
 
-def model_parameters(cfg) -> ModelParameters:
+def model_parameters(cfg, collapse: bool = False) -> ModelParameters:
     """Derive the springs, t_c and dt from a Config: each law derives its own fields (its
     module's derive: kernels/walton_braun.py, hooke.py, cundall_strack.py, ...), the normal
     law's collision_time gives t_c of the stiffest pair (the smallest disk on a wall), and
-    dt = run.dt_fraction t_c."""
+    dt = run.dt_fraction t_c. collapse: the parameters of the collapse stage, with run.sleep's
+    thresholds when it is on (a column is prepared without sleep: the paper's procedure)."""
     from granucol.kernels.model import law_module
     normal = law_module("normal", cfg.contact.normal)
     tangential_law = cfg.contact.tangential or normal.TANGENTIAL_DEFAULT
@@ -136,7 +146,17 @@ def model_parameters(cfg) -> ModelParameters:
         **derived, friction=cfg.material.friction, wall_friction=cfg.wall_friction,
         collision_time=tc, dt=cfg.run.dt_fraction * tc, neighbor_skin=cfg.run.neighbor_skin,
         integrator=cfg.run.integrator, normal_law=cfg.contact.normal,
-        tangential_law=tangential_law, **_rolling_parameters(cfg))
+        tangential_law=tangential_law, **_rolling_parameters(cfg),
+        **(_sleep_parameters(cfg, tc) if collapse else {}))
+
+
+def _sleep_parameters(cfg, tc: float) -> dict:
+    """run.sleep's thresholds (sleep_steps 0: off); the quiet time in whole steps."""
+    r = cfg.run
+    if not r.sleep:
+        return {}
+    return {"sleep_speed": r.sleep_speed, "wake_force": r.wake_force,
+            "sleep_steps": max(1, math.ceil(r.sleep_time / (r.dt_fraction * tc)))}
 
 
 def _rolling_parameters(cfg) -> dict:

@@ -15,7 +15,8 @@ from granucol.errors import BlowUp
 from granucol.kernels import history
 from granucol.kernels.records import Books, Disks, History, Lists, Walls
 from granucol.kernels.model import model_of
-from granucol.kernels.step import FORCES_ONLY, KICK, KICKS, REC_FX, REC_FY, kernels
+from granucol.kernels.step import (ALL_PAIRS, DORMANT_PAIRS, FORCES_ONLY, KICK, KICKS, REC_FX,
+                                   REC_FY, kernels)
 from granucol.core.model import ModelParameters
 from granucol.core.timing import Timer
 
@@ -69,6 +70,10 @@ class State:
     new start: the lists are built where the disks are); a Simulation built from a state
     that has it builds its lists there, so that a resumed run rebuilds when the
     uninterrupted one does (the same rebuild count).
+    sleep [N, 4]: per disk, the quiet steps in a row (a whole number; asleep from
+    params.sleep_steps on: run.sleep, kernels/step.py "Sleep") and the force (m g) and torque
+    (m g d) it had when it fell asleep; zeros without sleep, and in files written before it
+    existed.
     """
     pos: np.ndarray
     vel: np.ndarray
@@ -98,15 +103,17 @@ class State:
     diss_roll: np.ndarray = None
     contact_phi: np.ndarray = None
     ref_pos: np.ndarray = None
+    sleep: np.ndarray = None
 
     ARRAYS = ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "wall_xi",
               "wall_dmax", "diss_hyst", "diss_fric", "elastic", "contact_keys", "contact_xi",
-              "contact_dmax", "wall_phi", "diss_roll", "contact_phi")
-    OPTIONAL = ("wall_phi", "diss_roll", "contact_phi")   # zeros when a file lacks them
+              "contact_dmax", "wall_phi", "diss_roll", "contact_phi", "sleep")
+    OPTIONAL = ("wall_phi", "diss_roll", "contact_phi", "sleep")   # zeros when a file lacks them
 
     def __post_init__(self):
         n, k = self.pos.shape[0], np.asarray(self.contact_keys).size
-        for name, shape in (("wall_phi", (n, 3)), ("diss_roll", (n,)), ("contact_phi", (k,))):
+        for name, shape in (("wall_phi", (n, 3)), ("diss_roll", (n,)), ("contact_phi", (k,)),
+                            ("sleep", (n, 4))):
             if getattr(self, name) is None:
                 setattr(self, name, np.zeros(shape))
 
@@ -165,14 +172,14 @@ class Energies:
 
 
 SLOT_ARRAYS = ("pos", "vel", "omega", "force", "torque", "radius", "mass", "diss_hyst",
-               "diss_fric", "elastic", "diss_roll")
-VECTORS = ("pos", "vel", "force")     # [N, 2] in a State, [2, N] in the slots
+               "diss_fric", "elastic", "diss_roll", "sleep")
+VECTORS = {"pos": 2, "vel": 2, "force": 2, "sleep": 4}   # [N, w] in a State, [w, N] in the slots
 WALL_HISTORY = {"xi": "wall_xi", "delta_max": "wall_dmax", "phi": "wall_phi"}   # [N, 3] each
 CONTACT_HISTORY = {"xi": "contact_xi", "delta_max": "contact_dmax", "phi": "contact_phi"}
 
 
 def _axis(name: str) -> int:
-    """The disk axis of a slot array: 1 for the [2, N] blocks (VECTORS), 0 for the others."""
+    """The disk axis of a slot array: 1 for the [w, N] blocks (VECTORS), 0 for the others."""
     return 1 if name in VECTORS else 0
 
 
@@ -192,7 +199,7 @@ class Simulation:
     params.dt.
 
     The kernels work on copies of the per-disk arrays kept in *slot* order and layout: the
-    State's [N, 2] arrays (VECTORS: pos, vel, force) are [2, N] blocks in the slots, whose rows
+    State's [N, w] arrays (VECTORS: pos, vel, force, sleep) are [w, N] blocks in the slots, whose rows
     the kernels take as their 1-D x and y arrays (kernels/step.py). At every
     REORDER_EVERY-th neighbour rebuild the disks are re-sorted by linked cell (between two
     sorts no disk moves far: a few skins), so that neighbours are near in
@@ -226,19 +233,20 @@ class Simulation:
         self.state = state
         self.params = params
         self.model = model_of(params)
-        self.kernels = kernels(self.model, **(kernel_options or {}))
+        self.kernels = kernels(self.model, sleep=params.sleeps, **(kernel_options or {}))
         self.n_glued = state.n_glued
         self.n_all = state.n + self.n_glued      # persistent ids: mobile disks, then the glued floor
         self.ids = np.arange(state.n, dtype=np.int64)
         if self.n_glued:
             g = self.n_glued
             self.lazy_floor = lazy_floor
-            # the glued disks' slot arrays (slot layout: [2, G] for VECTORS), by glued index
-            self._glued = {name: np.zeros((2, g) if name in VECTORS else g)
+            # the glued disks' slot arrays (slot layout: [w, G] for VECTORS), by glued index
+            self._glued = {name: np.zeros((VECTORS[name], g) if name in VECTORS else g)
                            for name in SLOT_ARRAYS}
             self._glued["pos"] = _to_slots("pos", np.array(state.glued_pos, float))
             self._glued["radius"] = np.array(state.glued_radius, float)
             self._glued["mass"] = (2.0 * self._glued["radius"]) ** 2
+            self._glued["sleep"][0] = np.inf    # fixed: asleep for good (kernels/step.py Sleep)
             self._glued_by_x = np.argsort(self._glued["pos"][0], kind="stable")
         self.lists_from_last_rebuild = self._lists_hold(state)
         built_at = state.ref_pos if self.lists_from_last_rebuild else state.pos   # [N, 2]
@@ -259,9 +267,12 @@ class Simulation:
         self._push()
         if not state.forces_valid:
             self.compute_forces(advance_history=False)
-        elif self.n_glued:     # the glued disks' share of the stored energy is not in the State
+        elif params.sleeps or self.n_glued:
             self._pull()
-            self._elastic()
+            if params.sleeps:   # the dormant pairs' records, which the steps do not recompute
+                self._forces(0.0, FORCES_ONLY, DORMANT_PAIRS, gather=False)
+            if self.n_glued:    # the glued disks' share of the stored energy is not in the State
+                self._elastic()
             self._push()
 
     def _lists_hold(self, state: State) -> bool:
@@ -531,7 +542,7 @@ class Simulation:
                       vel_y=d["vel"][1], omega=d["omega"], force_x=d["force"][0],
                       force_y=d["force"][1], torque=d["torque"], radius=d["radius"],
                       mass=d["mass"], inv_mass=self.inv_mass, inv_inertia=self.inv_inertia,
-                      ref_x=self.ref_pos[0], ref_y=self.ref_pos[1])
+                      ref_x=self.ref_pos[0], ref_y=self.ref_pos[1], sleep=d["sleep"].reshape(-1))
         h_r, w_r = self._rolling_rows()
         hist = History(h_n=self._hist[0], h_t=self._hist[1], h_r=h_r, w_n=self.whist[0],
                        w_t=self.whist[1], w_r=w_r)
@@ -585,8 +596,15 @@ class Simulation:
         self._push()
         self.state.forces_valid = True
 
-    def _forces(self, dt_slip, mode):
-        self.kernels.compute_forces(*self._records(), self.prm, dt_slip, mode)
+    def _forces(self, dt_slip, mode, pairs=ALL_PAIRS, gather=True):
+        """The kernels' forces (kernels/step.py compute_forces; gather=False: the pair records
+        alone)."""
+        records = self._records()
+        if gather:
+            self.kernels.compute_forces(*records, self.prm, dt_slip, mode, pairs)
+        else:
+            disks, lists, hist, _, books = records
+            self.kernels.pair_forces(disks, lists, hist, books, self.prm, dt_slip, pairs)
 
     def run(self, n_steps: int):
         """Advance n_steps steps (the wall time of each part added to self.timer)."""

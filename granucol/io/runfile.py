@@ -382,6 +382,8 @@ def write_state(group, state: State):
         del group["state"]
     s = group.create_group("state")
     for name in State.ARRAYS:
+        if name == "sleep" and not state.sleep.any():
+            continue    # a run without run.sleep: its files as before sleep existed (zeros)
         _data(s, name, getattr(state, name))
     s.attrs["side_walls"] = bool(state.side_walls)
     s.attrs["half_width"] = float(state.half_width)
@@ -492,7 +494,7 @@ class RunFile:
             if name in State.OPTIONAL and f"state/{name}" not in g:
                 continue
             shape = (n, 2) if name in ("pos", "vel", "force") else (n, 3) if name.startswith("wall_") \
-                else k if name.startswith("contact_") else (n,)
+                else k if name.startswith("contact_") else (n, 4) if name == "sleep" else (n,)
             want[f"{g.name}/state/{name}"] = shape
         if f"{g.name}/state/ref_pos" in f:
             want[f"{g.name}/state/ref_pos"] = (n, 2)

@@ -58,8 +58,10 @@ REQUIRED = {"normal": ("NAME", "CONFIG_KEYS", "TANGENTIAL_DEFAULT", "PARAMETERS"
             "rolling": ("NAME", "PARAMETERS", "HISTORY", "LOSS", "ACTIVE", "parameters", "make")}
 
 # global entries of the packed parameter array
-GLOBAL = ("dt", "gravity", "mu", "mu_wall", "h_open", "h_close", "quarter_skin2")
-DT, GRAVITY, MU, MU_WALL, H_OPEN, H_CLOSE, QUARTER_SKIN2 = range(len(GLOBAL))
+GLOBAL = ("dt", "gravity", "mu", "mu_wall", "h_open", "h_close", "quarter_skin2", "sleep_speed",
+          "sleep_steps", "wake_force2")
+(DT, GRAVITY, MU, MU_WALL, H_OPEN, H_CLOSE, QUARTER_SKIN2, SLEEP_SPEED, SLEEP_STEPS,
+ WAKE_FORCE2) = range(len(GLOBAL))
 
 # history column name -> (State array of disk-disk rows, State array [N, 3] of wall history)
 STATE_HISTORY = {"delta_max": ("contact_dmax", "wall_dmax"), "xi": ("contact_xi", "wall_xi"),
@@ -138,7 +140,8 @@ class ContactModel:
     def pack(self, p, h_open: float, h_close: float) -> np.ndarray:
         """The packed parameter array of ModelParameters p (h_open, h_close in units of dt)."""
         glob = (p.dt, p.gravity, p.friction, p.wall_friction, h_open * p.dt, h_close * p.dt,
-                0.25 * p.neighbor_skin ** 2)
+                0.25 * p.neighbor_skin ** 2, p.sleep_speed, float(p.sleep_steps),
+                p.wake_force ** 2)
         out = np.array(glob + sum((tuple(law.parameters(p)) for law in self.laws), ()), float)
         assert out.size == len(self.parameter_names)
         return out

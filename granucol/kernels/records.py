@@ -18,7 +18,9 @@ units d, m, sqrt(d/g) (kernels/step.py has the conventions and the layouts' reas
 
 Disks [N] each: pos_x, pos_y (d), vel_x, vel_y (sqrt(g d)), omega (sqrt(g/d)), force_x,
     force_y (m g), torque (m g d), radius (d), mass (m), inv_mass, inv_inertia (0 for a glued
-    disk), ref_x, ref_y (positions at the last rebuild, d).
+    disk), ref_x, ref_y (positions at the last rebuild, d), sleep (quiet steps in a row, a
+    whole number; asleep from the model's sleep_steps on; infinite for a glued disk; never
+    read by kernels built without the sleep code).
 Lists: nbr_start [N+1], nbr_split [N], nbr_entry [M] (the full neighbour list with the owner
     in the sign, cells.signed_entries), pair_i, pair_j [P], pair_start [N+1] (the pairs each
     disk owns).
@@ -35,7 +37,7 @@ from collections import namedtuple
 
 Disks = namedtuple("Disks", ("pos_x", "pos_y", "vel_x", "vel_y", "omega", "force_x", "force_y",
                              "torque", "radius", "mass", "inv_mass", "inv_inertia", "ref_x",
-                             "ref_y"))
+                             "ref_y", "sleep"))
 Lists = namedtuple("Lists", ("nbr_start", "nbr_split", "nbr_entry", "pair_i", "pair_j",
                              "pair_start"))
 History = namedtuple("History", ("h_n", "h_t", "h_r", "w_n", "w_t", "w_r"))

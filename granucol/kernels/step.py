@@ -71,6 +71,25 @@ its partners in id order, and open pairs add exact zeros. The gather is compiled
 and in general. A law's stored energy of a zero history must be +0.0: pair_forces books an
 open pair's opening loss from its springs without testing whether it just opened (the same
 bits, no branch), and with a MARKED model passes by the pairs open at the last step too.
+
+Sleep (run.sleep; kernels built with SLEEP, otherwise without a line of it). disks.sleep
+[4N] holds per disk i the full steps in a row at which it was quiet (sleep[i]: slower than
+sleep_speed, |v| + |omega| r, after the closing kick) and, from the step it fell asleep, its
+net force and torque then (gravity included; sleep[N + i], sleep[2N + i], sleep[3N + i]:
+a resting disk's net force is not zero but the contact network's vibration, ~0.1-0.5 m g).
+From sleep_steps on the disk is asleep: its velocities are set to zero (the kinetic energy it
+had, below m sleep_speed^2 / 2, booked with the friction work) and the kicks and drift pass
+it by, like a glued disk's. The gather still sums its forces, and it wakes (its count back to
+0, starting again from rest) at the first step its force or torque / r differs from the one
+it fell asleep with by more than wake_force m g: a disk that lands on it, a neighbour that
+moves away.
+A pair of two disks asleep for more than one step is dormant: nothing in it changes (both at
+rest where they are), so pair_forces(AWAKE_PAIRS) passes it by and its record, computed the
+step after the later of the two fell asleep, at rest, holds; a full step (ALL_PAIRS: after a
+rebuild, whose record starts at zero) computes it again to the same values, and a resumed
+run rebuilds the dormant records alone (DORMANT_PAIRS, at dt_slip 0). A glued disk counts as
+asleep for good (sleep infinite). Every decision is the disk's own, from its own sums, so the
+results do not depend on the thread count.
 """
 from __future__ import annotations
 
@@ -79,7 +98,8 @@ from types import SimpleNamespace
 import numpy as np
 from numba import njit, prange
 
-from granucol.kernels.model import (DT, GRAVITY, H_CLOSE, H_OPEN, MU, MU_WALL, QUARTER_SKIN2, ContactModel)
+from granucol.kernels.model import (DT, GRAVITY, H_CLOSE, H_OPEN, MU, MU_WALL, QUARTER_SKIN2,
+                                    SLEEP_SPEED, SLEEP_STEPS, WAKE_FORCE2, ContactModel)
 
 FLOOR, LEFT, RIGHT = 0, 1, 2
 FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what the gather does after the forces
@@ -88,20 +108,22 @@ FORCES_ONLY, KICK, KICK_DRIFT = 0, 1, 2   # what the gather does after the force
 # (the pair loop spilled them to the stack); the same bits
 U = np.uint64
 KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in units of dt
+ALL_PAIRS, AWAKE_PAIRS, DORMANT_PAIRS = 0, 1, 2   # which pairs pair_forces computes (Sleep)
 RECORD = 4          # values per pair in the record: fx, fy, torque i, torque j
 REC_FX, REC_FY, REC_TI, REC_TJ = range(RECORD)
 
 _BUILT: dict = {}
 
 
-def kernels(model: ContactModel, index32: bool = False) -> SimpleNamespace:
+def kernels(model: ContactModel, index32: bool = False, sleep: bool = False) -> SimpleNamespace:
     """The compiled kernels of a model (built once per process and options).
 
     index32: neighbour and pair lists in 32-bit integers (for measurement; the kernels compile
-    for whichever they get). The energy books and the displacement test are always on."""
-    key = (model.normal, model.tangential, model.rolling)
+    for whichever they get). sleep: built with the sleep code (Sleep above; without it the
+    kernels hold none). The energy books and the displacement test are always on."""
+    key = (model.normal, model.tangential, model.rolling, bool(sleep))
     if key not in _BUILT:
-        _BUILT[key] = _build(model)
+        _BUILT[key] = _build(model, bool(sleep))
     k = _BUILT[key]
     return SimpleNamespace(**vars(k), index=np.int32 if index32 else np.int64)
 
@@ -118,10 +140,10 @@ def _stable(tag: str, *fns):
     return fns if len(fns) > 1 else fns[0]
 
 
-def _build(model: ContactModel):
+def _build(model: ContactModel, sleep: bool):
     """The kernels of a model, from its laws: the contact kernels, the books (stored
     energy) and the integration (the gather fused with the kicks, the step loop)."""
-    laws = _laws(model)
+    laws = _laws(model, sleep)
     contact = _contact_kernels(laws)
     books = _book_kernels(laws, contact)
     steps = _integration_kernels(laws, contact)
@@ -130,9 +152,10 @@ def _build(model: ContactModel):
                            **vars(steps))
 
 
-def _laws(model: ContactModel) -> SimpleNamespace:
+def _laws(model: ContactModel, sleep: bool) -> SimpleNamespace:
     """The laws' kernel functions of a model (with fixed identities, _stable), the flags its
-    kernels are compiled with (ROLL, MARKED, L) and the `jit` that names them per model."""
+    kernels are compiled with (ROLL, MARKED, L, SLEEP) and the `jit` that names them per
+    model."""
     nlaw, tlaw, rlaw = model.laws
     PN, PT, PR = model.offsets()
     # ROLL is a constant of the compiled code: without a rolling law every `if ROLL:` branch
@@ -144,7 +167,8 @@ def _laws(model: ContactModel) -> SimpleNamespace:
     # passes it by without a store (the same bits; see pair_forces)
     marked = bool(getattr(nlaw, "MARKS_CONTACT", False) and getattr(tlaw, "UNLOADED_ZERO", False)
                   and (not roll or getattr(rlaw, "UNLOADED_ZERO", False)))
-    name = f"{model.normal}.{model.tangential}" + (f".{model.rolling}" if roll else "")
+    name = (f"{model.normal}.{model.tangential}" + (f".{model.rolling}" if roll else "")
+            + (".sleep" if sleep else ""))
     tag = f"granucol.kernels.step.{name}"
 
     def jit(**options):
@@ -153,7 +177,7 @@ def _laws(model: ContactModel) -> SimpleNamespace:
             fn.__qualname__ = f"{fn.__qualname__}__{name.replace('.', '__')}"
             return _stable(tag, njit(**options)(fn))
         return wrap
-    out = SimpleNamespace(ROLL=roll, MARKED=marked, L=2 + roll, jit=jit)
+    out = SimpleNamespace(ROLL=roll, MARKED=marked, L=2 + roll, SLEEP=sleep, jit=jit)
     # L: loss channels per disk in own (normal, tangential[, rolling])
     out.normal_load, out.normal_force, out.normal_stored = _stable(tag + ".normal",
                                                                    *nlaw.make(PN))
@@ -166,7 +190,7 @@ def _laws(model: ContactModel) -> SimpleNamespace:
 
 def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
     """One contact's forces (contact), a wall's geometry, and the pair kernel."""
-    ROLL, MARKED, L, jit = laws.ROLL, laws.MARKED, laws.L, laws.jit
+    ROLL, MARKED, L, SLEEP, jit = laws.ROLL, laws.MARKED, laws.L, laws.SLEEP, laws.jit
     normal_load, normal_force = laws.normal_load, laws.normal_force
     tangential_load, tangential_force = laws.tangential_load, laws.tangential_force
     tangential_stored = laws.tangential_stored
@@ -190,13 +214,15 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
         return -fn * nx - ft * ny, -fn * ny + ft * nx, ft, abs(fn), ln, lt, hn, ht
 
     @jit(cache=True, parallel=True)
-    def pair_forces(disks, lists, hist, books, prm, dt_slip):
+    def pair_forces(disks, lists, hist, books, prm, dt_slip, pairs):
         """The record of every pair (books.rec: force on its owner, torques on owner and
         partner) and the losses of this step summed per owner (books.own: normal, tangential
         and rolling losses of the pairs disk i owns, in pair order); updates the pair history
         (hist.h_n, h_t, h_r). Disk i owns the pairs pair_start[i] .. pair_start[i+1] - 1, in
         the order of its partners (cells.py), so that its loss sums are the ones its entries
-        would give the gather, bit for bit."""
+        would give the gather, bit for bit. pairs (with SLEEP; ignored without): ALL_PAIRS,
+        AWAKE_PAIRS (the dormant ones passed by: their records hold) or DORMANT_PAIRS (only
+        those: their records rebuilt, at dt_slip 0)."""
         pos_x = disks.pos_x
         pos_y = disks.pos_y
         vel_x = disks.vel_x
@@ -211,11 +237,16 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
         h_r = hist.h_r
         rec = books.rec
         own = books.own
+        sleep = disks.sleep
         mu = prm[MU]
         cn = normal_load(prm)
         ct = tangential_load(prm)
         cr = rolling_load(prm)
+        dozed = prm[SLEEP_STEPS]    # a disk asleep for more than one step: sleep[i] > dozed
         for i in prange(pair_start.size - 1):
+            dormant_i = SLEEP and sleep[i] > dozed
+            if SLEEP and pairs == DORMANT_PAIRS and not dormant_i:
+                continue
             xi = pos_x[i]
             yi = pos_y[i]
             vxi = vel_x[i]
@@ -229,6 +260,9 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
             for p in range(U(pair_start[i]), U(pair_start[i + 1])):
                 q = U(RECORD) * p
                 j = U(pair_j[p])
+                if SLEEP and pairs != ALL_PAIRS:
+                    if (dormant_i and sleep[j] > dozed) != (pairs == DORMANT_PAIRS):
+                        continue
                 dx = pos_x[j] - xi
                 dy = pos_y[j] - yi
                 rj = radius[j]
@@ -370,7 +404,7 @@ def _book_kernels(laws: SimpleNamespace, contact: SimpleNamespace) -> SimpleName
 def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace):
     """The gather (pair sums, walls, losses booked, fused with the kicks), the opening kick
     and drift, and the step loop."""
-    ROLL, L, jit = laws.ROLL, laws.L, laws.jit
+    ROLL, L, SLEEP, jit = laws.ROLL, laws.L, laws.SLEEP, laws.jit
     normal_load = laws.normal_load
     tangential_load, tangential_stored = laws.tangential_load, laws.tangential_stored
     rolling_load, rolling_torque, rolling_stored = (laws.rolling_load, laws.rolling_torque,
@@ -420,6 +454,10 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
             diss_n = books.diss_n
             diss_t = books.diss_t
             diss_r = books.diss_r
+            sleep = disks.sleep
+            quiet_speed = prm[SLEEP_SPEED]
+            quiet_steps = prm[SLEEP_STEPS]
+            wake2 = prm[WAKE_FORCE2]
             g = prm[GRAVITY]
             dt = prm[DT]
             mu_w = prm[MU_WALL]
@@ -502,6 +540,39 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
                     vx = vel_x[i] + ax * h_close
                     vy = vel_y[i] + ay * h_close
                     om = omega[i] + al * h_close
+                    if SLEEP and inv_mass[i] != 0.0:
+                        # Sleep: quiet steps counted at full steps; a sleeper stays put until
+                        # its force or torque / r moves from what it was when it fell asleep
+                        # by more than the wake force, then starts again from rest (no
+                        # closing kick: it was at rest)
+                        quiet = sleep[i]
+                        if quiet >= quiet_steps:          # asleep
+                            weight2 = wake2 * (mass[i] * g) ** 2
+                            dfx = fx - sleep[U(n) + U(i)]
+                            dfy = fy - sleep[U(2 * n) + U(i)]
+                            dtq = tq - sleep[U(3 * n) + U(i)]
+                            if dfx * dfx + dfy * dfy <= weight2 and dtq * dtq <= weight2 * r * r:
+                                sleep[i] = quiet + 1.0
+                                continue
+                            sleep[i] = 0.0
+                            vx = 0.0
+                            vy = 0.0
+                            om = 0.0
+                        else:
+                            slow = np.sqrt(vx * vx + vy * vy) + abs(om) * r < quiet_speed
+                            quiet = quiet + 1.0 if slow else 0.0
+                            sleep[i] = quiet
+                            if quiet >= quiet_steps:      # falls asleep: at rest, where it is
+                                sleep[U(n) + U(i)] = fx
+                                sleep[U(2 * n) + U(i)] = fy
+                                sleep[U(3 * n) + U(i)] = tq
+                                # its kinetic energy (< m quiet_speed^2 / 2) booked with the
+                                # friction work: resting disks stop by friction
+                                diss_t[i] += 0.5 * mass[i] * (vx * vx + vy * vy + 0.5 * r * r * om * om)
+                                vel_x[i] = 0.0
+                                vel_y[i] = 0.0
+                                omega[i] = 0.0
+                                continue
                     if mode == KICK_DRIFT:
                         vx += ax * h_open
                         vy += ay * h_open
@@ -539,10 +610,14 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
         inv_inertia = disks.inv_inertia
         ref_x = disks.ref_x
         ref_y = disks.ref_y
+        sleep = disks.sleep
+        quiet_steps = prm[SLEEP_STEPS]
         dt = prm[DT]
         h = prm[H_OPEN]
         dmax2 = 0.0
         for i in prange(pos_x.size):
+            if SLEEP and sleep[i] >= quiet_steps:     # asleep: stays put
+                continue
             vx = vel_x[i] + force_x[i] * inv_mass[i] * h
             vy = vel_y[i] + force_y[i] * inv_mass[i] * h
             omega[i] += torque[i] * inv_inertia[i] * h
@@ -558,10 +633,10 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
         return dmax2
 
     @jit(cache=True)
-    def compute_forces(disks, lists, hist, walls, books, prm, dt_slip, mode):
-        """Pair forces, then the gather (see gather; mode FORCES_ONLY or KICK; records:
-        kernels/records.py)."""
-        pair_forces(disks, lists, hist, books, prm, dt_slip)
+    def compute_forces(disks, lists, hist, walls, books, prm, dt_slip, mode, pairs):
+        """Pair forces (pairs: see pair_forces), then the gather (see gather; mode FORCES_ONLY
+        or KICK; records: kernels/records.py)."""
+        pair_forces(disks, lists, hist, books, prm, dt_slip, pairs)
         if mode == KICK_DRIFT and not walls.side_walls:     # the steps of a collapse
             return gather_hot(disks, lists, hist, walls, books, prm, dt_slip, mode)
         return gather(disks, lists, hist, walls, books, prm, dt_slip, mode)
@@ -585,7 +660,7 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
         for s in range(n_steps):
             last = s == n_steps - 1
             d2 = compute_forces(disks, lists, hist, walls, books, prm, dt,
-                                KICK if last else KICK_DRIFT)
+                                KICK if last else KICK_DRIFT, AWAKE_PAIRS)
             if not last and d2 > q:
                 return s + 1, True
         return n_steps, False

@@ -486,6 +486,7 @@ class _Stage:
     file_stage = ""    # the run file's stage attribute: "prepared" | "collapse"
     what = ""          # the output, in words, for preflight messages
     config_table = ""  # the table of its output_interval and max_time keys
+    collapse = False   # its model parameters are the collapse's (model_parameters: run.sleep)
 
     def __init__(self, cfg: Config, rep: Reporter, command: str):
         self.cfg, self.rep, self.command = cfg, rep, command
@@ -632,6 +633,7 @@ class _Collapse(_Stage):
 
     name, file_stage, what = "collapse", "collapse", "the run file"
     config_table = "run"
+    collapse = True
 
     def output(self) -> Path:
         return self.cfg.output_path
@@ -650,6 +652,7 @@ class _Collapse(_Stage):
         state.ref_pos = None   # the collapse builds its lists where the disks are
         state.diss_hyst[:] = 0.0
         state.diss_fric[:] = 0.0
+        state.sleep[:] = 0.0      # every disk awake when the walls go
         self.glued_radius = state.glued_radius
         return state, ResumeState(dep=None, time=0.0)
 
@@ -768,7 +771,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         return out
     stage.before_preflight(out, resume)
     _preflight(cfg, out, overwrite, resume, stage.what, command)
-    params = model_parameters(cfg)
+    params = model_parameters(cfg, collapse=stage.collapse)
     ses = _Session(cfg, out, stage.name, command, params, rep)
     resumed = checkpoint.load(ses.ckpt.path, stage.name, cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:
