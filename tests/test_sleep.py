@@ -149,3 +149,16 @@ def test_sleep_keys_are_checked(tmp_path):
     off, on = model_parameters(cfg), model_parameters(cfg, collapse=True)
     assert not off.sleeps                     # a column is prepared awake
     assert on.sleeps and on.sleep_steps == int(np.ceil(0.5 / on.dt))
+
+
+def test_a_collapse_with_sleep_says_how_many_rest_asleep(tmp_path, capsys):
+    from granucol.cli import main
+    from granucol.io.runfile import RunFile
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(TINY_TOML.replace("[run]", "[run]\nsleep = true"))
+    assert main(["collapse", str(cfg)]) == 0
+    err = capsys.readouterr().err
+    with RunFile(tmp_path / "tiny.h5") as f:
+        asleep = f.attrs["asleep_final"]
+        assert f.state().sleep.shape == (f.state().n, 4)
+    assert f"({asleep} of 120 disks asleep)" in err

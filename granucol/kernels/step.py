@@ -50,7 +50,8 @@ mobile disks and, on a glued floor, its disks within reach, core/simulation.py):
     the model; the laws take and return scalars.)
     rec [RECORD P]: the per-pair record written by pair_forces and read by the gather, the
         values of pair p at rec[RECORD p + c], c = REC_FX, REC_FY (force on the owner), REC_TI,
-        REC_TJ (torques on owner and partner): one flat array with a compile-time stride,
+        REC_TJ (torques on owner and partner), with sleep also REC_STIRRED (RECORD 5 then; see
+        Sleep): one flat array with a compile-time stride,
         not a 2-D [P, 4] block (numba's pair loop ran 1.8x slower writing a [P, 6] block and
         1.7x with a tuple of arrays) nor four arrays (one pointer for the four: with four,
         and the rolling history, LLVM compiles the rolling kernel's pair loop with a pointer
@@ -74,15 +75,19 @@ bits, no branch), and with a MARKED model passes by the pairs open at the last s
 
 Sleep (run.sleep; kernels built with SLEEP, otherwise without a line of it). disks.sleep
 [4N] holds per disk i the full steps in a row at which it was quiet (sleep[i]: slower than
-sleep_speed, |v| + |omega| r, after the closing kick) and, from the step it fell asleep, its
+sleep_speed, |v| + |omega| r, after the closing kick, and none of its contacts stirred: the
+record's fifth value, REC_STIRRED, is 1 for a touching pair either of whose disks moved at
+sleep_speed or faster at this step's pair forces) and, from the step it fell asleep, its
 net force and torque then (gravity included; sleep[N + i], sleep[2N + i], sleep[3N + i]:
 a resting disk's net force is not zero but the contact network's vibration, ~0.1-0.5 m g).
 From sleep_steps on the disk is asleep: its velocities are set to zero (the kinetic energy it
 had, below m sleep_speed^2 / 2, booked with the friction work) and the kicks and drift pass
 it by, like a glued disk's. The gather still sums its forces, and it wakes (its count back to
-0, starting again from rest) at the first step its force or torque / r differs from the one
-it fell asleep with by more than wake_force m g: a disk that lands on it, a neighbour that
-moves away.
+0, starting again from rest) at the first step a contact is stirred or its force or torque
+/ r differs from the one it fell asleep with by more than wake_force m g: a disk that lands
+on it, a neighbour that moves away. So a disk sleeps only in a neighbourhood at rest, the way
+physics engines put islands of touching bodies to sleep, and a flank whose disks stop and
+start one at a time stays awake.
 A pair of two disks asleep for more than one step is dormant: nothing in it changes (both at
 rest where they are), so pair_forces(AWAKE_PAIRS) passes it by and its record, computed the
 step after the later of the two fell asleep, at rest, holds; a full step (ALL_PAIRS: after a
@@ -111,6 +116,7 @@ KICKS = {"verlet": (0.5, 0.5), "euler": (1.0, 0.0)}   # (h_open, h_close) in uni
 ALL_PAIRS, AWAKE_PAIRS, DORMANT_PAIRS = 0, 1, 2   # which pairs pair_forces computes (Sleep)
 RECORD = 4          # values per pair in the record: fx, fy, torque i, torque j
 REC_FX, REC_FY, REC_TI, REC_TJ = range(RECORD)
+REC_STIRRED = RECORD   # with SLEEP a fifth: 1.0 when the pair touches and either disk moves
 
 _BUILT: dict = {}
 
@@ -147,7 +153,7 @@ def _build(model: ContactModel, sleep: bool):
     contact = _contact_kernels(laws)
     books = _book_kernels(laws, contact)
     steps = _integration_kernels(laws, contact)
-    return SimpleNamespace(model=model, record=RECORD, losses=laws.L,
+    return SimpleNamespace(model=model, record=laws.RECORD, losses=laws.L,
                            pair_forces=contact.pair_forces, elastic_energy=books.elastic_energy,
                            **vars(steps))
 
@@ -177,7 +183,8 @@ def _laws(model: ContactModel, sleep: bool) -> SimpleNamespace:
             fn.__qualname__ = f"{fn.__qualname__}__{name.replace('.', '__')}"
             return _stable(tag, njit(**options)(fn))
         return wrap
-    out = SimpleNamespace(ROLL=roll, MARKED=marked, L=2 + roll, SLEEP=sleep, jit=jit)
+    out = SimpleNamespace(ROLL=roll, MARKED=marked, L=2 + roll, SLEEP=sleep,
+                          RECORD=RECORD + sleep, jit=jit)
     # L: loss channels per disk in own (normal, tangential[, rolling])
     out.normal_load, out.normal_force, out.normal_stored = _stable(tag + ".normal",
                                                                    *nlaw.make(PN))
@@ -191,6 +198,7 @@ def _laws(model: ContactModel, sleep: bool) -> SimpleNamespace:
 def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
     """One contact's forces (contact), a wall's geometry, and the pair kernel."""
     ROLL, MARKED, L, SLEEP, jit = laws.ROLL, laws.MARKED, laws.L, laws.SLEEP, laws.jit
+    REC = laws.RECORD
     normal_load, normal_force = laws.normal_load, laws.normal_force
     tangential_load, tangential_force = laws.tangential_load, laws.tangential_force
     tangential_stored = laws.tangential_stored
@@ -243,6 +251,7 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
         ct = tangential_load(prm)
         cr = rolling_load(prm)
         dozed = prm[SLEEP_STEPS]    # a disk asleep for more than one step: sleep[i] > dozed
+        quiet_speed = prm[SLEEP_SPEED]
         for i in prange(pair_start.size - 1):
             dormant_i = SLEEP and sleep[i] > dozed
             if SLEEP and pairs == DORMANT_PAIRS and not dormant_i:
@@ -253,12 +262,13 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
             vyi = vel_y[i]
             omi = omega[i]
             ri = radius[i]
+            moving_i = SLEEP and np.sqrt(vxi * vxi + vyi * vyi) + abs(omi) * ri >= quiet_speed
             imi = inv_mass[i]
             en = 0.0
             et = 0.0
             er = 0.0
             for p in range(U(pair_start[i]), U(pair_start[i + 1])):
-                q = U(RECORD) * p
+                q = U(REC) * p
                 j = U(pair_j[p])
                 if SLEEP and pairs != ALL_PAIRS:
                     if (dormant_i and sleep[j] > dozed) != (pairs == DORMANT_PAIRS):
@@ -289,6 +299,8 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
                     rec[q + U(REC_FY)] = 0.0
                     rec[q + U(REC_TI)] = 0.0
                     rec[q + U(REC_TJ)] = 0.0
+                    if SLEEP:
+                        rec[q + U(REC_STIRRED)] = 0.0
                     continue
                 dist = np.sqrt(d2)
                 inv = 1.0 / dist
@@ -306,6 +318,10 @@ def _contact_kernels(laws: SimpleNamespace) -> SimpleNamespace:
                 h_t[p] = ht
                 rec[q + U(REC_FX)] = fx
                 rec[q + U(REC_FY)] = fy
+                if SLEEP:
+                    stirred = moving_i or (np.sqrt(vel_x[j] * vel_x[j] + vel_y[j] * vel_y[j])
+                                           + abs(omega[j]) * rj >= quiet_speed)
+                    rec[q + U(REC_STIRRED)] = 1.0 if stirred else 0.0
                 en += ln
                 et += lt
                 if ROLL:
@@ -405,6 +421,7 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
     """The gather (pair sums, walls, losses booked, fused with the kicks), the opening kick
     and drift, and the step loop."""
     ROLL, L, SLEEP, jit = laws.ROLL, laws.L, laws.SLEEP, laws.jit
+    REC = laws.RECORD
     normal_load = laws.normal_load
     tangential_load, tangential_stored = laws.tangential_load, laws.tangential_stored
     rolling_load, rolling_torque, rolling_stored = (laws.rolling_load, laws.rolling_torque,
@@ -480,18 +497,21 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
                 en = own[o]
                 et = own[o + U(1)]
                 er = own[o + U(2)] if ROLL else 0.0
+                stirred = 0.0
                 for k in range(U(nbr_start[i]), U(nbr_start[i + 1])):
                     e = nbr_entry[k]
                     if e >= 0:           # i owns the pair (smaller id)
-                        q = U(RECORD) * U(e)
+                        q = U(REC) * U(e)
                         fx += rec[q + U(REC_FX)]
                         fy += rec[q + U(REC_FY)]
                         tq += rec[q + U(REC_TI)]
                     else:
-                        q = U(RECORD) * U(-e - 1)
+                        q = U(REC) * U(-e - 1)
                         fx -= rec[q + U(REC_FX)]
                         fy -= rec[q + U(REC_FY)]
                         tq += rec[q + U(REC_TJ)]
+                    if SLEEP:
+                        stirred += rec[q + U(REC_STIRRED)]
                 r = radius[i]
                 x = pos_x[i]
                 y = pos_y[i]
@@ -551,7 +571,8 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
                             dfx = fx - sleep[U(n) + U(i)]
                             dfy = fy - sleep[U(2 * n) + U(i)]
                             dtq = tq - sleep[U(3 * n) + U(i)]
-                            if dfx * dfx + dfy * dfy <= weight2 and dtq * dtq <= weight2 * r * r:
+                            if (stirred == 0.0 and dfx * dfx + dfy * dfy <= weight2
+                                    and dtq * dtq <= weight2 * r * r):
                                 sleep[i] = quiet + 1.0
                                 continue
                             sleep[i] = 0.0
@@ -560,7 +581,7 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
                             om = 0.0
                         else:
                             slow = np.sqrt(vx * vx + vy * vy) + abs(om) * r < quiet_speed
-                            quiet = quiet + 1.0 if slow else 0.0
+                            quiet = quiet + 1.0 if slow and stirred == 0.0 else 0.0
                             sleep[i] = quiet
                             if quiet >= quiet_steps:      # falls asleep: at rest, where it is
                                 sleep[U(n) + U(i)] = fx

@@ -738,6 +738,9 @@ class _Collapse(_Stage):
                                          self.cfg.contact.rolling_friction)]
         status = (f"arrested at t* = {memo.arrest_time:.1f}" if done
                   else f"not arrested by t* = {state.time:.1f} (run.max_time)")
+        if sim.params.sleeps:   # run.sleep: how many rest frozen at the end
+            results["asleep_final"] = int(np.sum(state.sleep[:, 0] >= sim.params.sleep_steps))
+            status += f" ({results['asleep_final']} of {state.n} disks asleep)"
         say.append(f"{status}; {wall:.1f} s; largest overlap {peak_d:.3g} d ({peak:.3g} of the "
                    f"smaller radius); writing {run.out}")
         return results, say
