@@ -81,9 +81,11 @@ class ModelParameters:
     rolling_friction: float = 0.0           # mu_r, disk-disk (contact.rolling_friction)
     wall_rolling_friction: float = 0.0      # mu_r, disk-floor and disk-wall
     # resting disks asleep (run.sleep; kernels/step.py "Sleep"): off when sleep_steps is 0
-    sleep_speed: float = 0.0    # sqrt(g d): a disk slower than this (|v| + |omega| r) is quiet...
+    sleep_speed: float = 0.0    # sqrt(g d): a disk slower than this (|v| + |omega| r), its
+    #                             contacts' disks too, is quiet...
     sleep_steps: int = 0        # ... and falls asleep after this many quiet steps in a row
-    wake_force: float = 0.0     # m g: a sleeper wakes when its net force (torque / r) exceeds this
+    wake_force: float = 0.0     # m g: a sleeper wakes when a contact is stirred or its net force
+    #                             (torque / r) moves by more than this from the one it slept with
 
     @property
     def sleeps(self) -> bool:
