@@ -1,30 +1,33 @@
 """The angle-of-repose study (docs/repose.md): run the poured heaps of configs/repose/*.toml,
 then their table and figure.
 
-    python studies/repose_study.py run configs/repose/grid.toml [more sweep files] --stop-at 00:50
+    python studies/repose_study.py run configs/repose/grid.toml [more sweep files] [--rows docs/repose/repose.csv] [--stop-at 00:50]
     python studies/repose_study.py table [--out docs/repose] [--rows docs/repose/repose.csv]
 
 ``run`` writes every member's config as ``granucol sweep`` does and runs the members one after
 another in this process (granucol.study.sweep.member_main: collapse with resume, then the
 report <name>.json), so that the kernels are loaded once, not once per member; a member that
 is finished is skipped, so running the command again continues the study (one member at a
-time: run it with NUMBA_NUM_THREADS=1). The order is the study's priority: the sweep files
-in the order given; within a file the settings (the varied keys but the seed) in the file's
-order, the first setting run until its interval is below TARGET_DEG (or its seeds run out),
-then every setting to MIN_SEEDS seeds, then more seeds where an interval is still TARGET_DEG
-or wider, the fewest seeds first. ``--stop-at HH:MM`` (UTC) starts no member after then;
-``--first-only`` runs the first setting of each file alone (a study's priority member first).
+time: run it with NUMBA_NUM_THREADS=1). With ``--rows repose.csv`` a member whose row is in that
+table (the committed one) counts as finished too, with the row's angle, so that the study
+continues from a table whose run files are gone. The order is the study's priority: the sweep
+files in the order given; within a file the settings (the varied keys but the seed) in the
+file's order, the first setting run until its interval is below TARGET_DEG (or its seeds run
+out), then every setting to MIN_SEEDS seeds, then more seeds where an interval is still
+TARGET_DEG or wider, the fewest seeds first. ``--stop-at HH:MM`` (UTC) starts no member after
+then; ``--first-only`` runs the first setting of each file alone (a study's priority member
+first).
 
-``table`` reads every member report of the sweeps under sweep_runs/ and writes
+``table`` reads every member report of the sweeps under sweep_runs/ (``--runs``) and writes
 ``repose.csv`` (one row per heap), ``repose_summary.csv`` (per study and setting: seeds, mean
 angle, its 95 % Student-t interval with its degrees of freedom n - 1, the seed standard
 deviation, and over the heaps held 100 t* the hold's largest |drift| and flank creep) and
-``repose.png``; with ``--rows`` the
-summary and figure come from a repose.csv written before (the committed one) instead.
+``repose.png``; with ``--rows`` the rows of a repose.csv written before (the committed one) are
+kept as they are and the member reports add the heaps that table does not have.
 
 The interval of a setting is mean +/- t(0.975, n - 1) s / sqrt(n) over its heaps, one value per
-heap (the mean of its two flanks: the two flanks of one heap are not independent). It is
-computed in ``interval`` alone, so that it can move to a shared statistics module.
+heap (the mean of its two flanks: the two flanks of one heap are not independent), from the
+statistics module granucol.analysis.stats (mean_interval), as every study's.
 """
 from __future__ import annotations
 
@@ -32,7 +35,6 @@ import argparse
 import csv
 import datetime as dt
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -41,26 +43,16 @@ SWEEPS = ["grid", "size", "source_width", "source_narrow", "drop_height"]   # co
 TARGET_DEG = 1.0     # each angle's 95 % half-interval should be below this
 MIN_SEEDS = 8        # every setting gets this many heaps before any gets more
 HOLD_CHECKED = 99.0  # t*: heaps held this long after they stopped enter the stationarity columns
-# two-sided 95 % Student t quantiles by degrees of freedom; a dof between two entries takes the
-# smaller dof's (larger) quantile
-T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
-       10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 16: 2.120, 17: 2.110,
-       18: 2.101, 19: 2.093, 20: 2.086, 22: 2.074, 24: 2.064, 26: 2.056, 28: 2.048, 30: 2.042,
-       35: 2.030, 40: 2.021, 50: 2.009, 60: 2.000, 80: 1.990, 120: 1.980}
 
 
 def interval(values) -> dict:
     """{"n", "mean", "sd", "half" (95 % half-width t s / sqrt(n)), "dof" (n - 1)} of the finite
-    values; sd, half and dof None below two values."""
-    xs = [float(v) for v in values if v is not None and math.isfinite(float(v))]
-    n = len(xs)
-    out = {"n": n, "mean": sum(xs) / n if n else None, "sd": None, "half": None, "dof": None}
-    if n > 1:
-        m = out["mean"]
-        sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1))
-        t = T95[max(k for k in T95 if k <= n - 1)]
-        out.update(sd=sd, half=t * sd / math.sqrt(n), dof=n - 1)
-    return out
+    values (granucol.analysis.stats.mean_interval); sd, half and dof None below two values."""
+    from granucol.analysis.stats import mean_interval
+    iv = mean_interval(values)
+    ok = iv["half"] is not None
+    return {"n": iv["n"], "mean": iv["mean"], "sd": iv["sd"], "half": iv["half"],
+            "dof": iv["dof"] if ok else None}
 
 
 def _setting(m) -> tuple:
@@ -77,19 +69,28 @@ def _angle(m):
     return a.get("mean")
 
 
-def next_member(members: list):
-    """The next unfinished member in the study's priority order (module docstring), or None."""
+def next_member(members: list, done: dict = None):
+    """The next unfinished member in the study's priority order (module docstring), or None.
+    ``done``: member name -> angle of heaps that count as finished without their files (the
+    rows of a committed table)."""
+    done = done or {}
+
+    def finished(m):
+        return getattr(m, "name", None) in done or m.finished()
+
+    def angle(m):
+        name = getattr(m, "name", None)
+        return done[name] if name in done else _angle(m)
     settings = {}
     for m in members:
         settings.setdefault(_setting(m), []).append(m)
     order = list(settings)
 
     def todo(s):
-        return [m for m in settings[s] if not m.finished()]
+        return [m for m in settings[s] if not finished(m)]
 
     def state(s):
-        done = [_angle(m) for m in settings[s] if m.finished()]
-        return interval(done)
+        return interval([angle(m) for m in settings[s] if finished(m)])
     first = order[0]
     st = state(first)
     if todo(first) and (st["n"] < MIN_SEEDS or st["half"] is None or st["half"] >= TARGET_DEG):
@@ -102,8 +103,9 @@ def next_member(members: list):
     return todo(min(wide)[2])[0] if wide else None
 
 
-def run(paths: list, stop_at: str = None, first_only: bool = False) -> int:
+def run(paths: list, stop_at: str = None, first_only: bool = False, rows_csv: Path = None) -> int:
     from granucol.study.sweep import load_sweep, member_main, write_members
+    committed = read_rows(rows_csv) if rows_csv else []
     stop = None
     if stop_at:
         hh, mm = map(int, stop_at.split(":"))
@@ -115,11 +117,15 @@ def run(paths: list, stop_at: str = None, first_only: bool = False) -> int:
     for path in paths:
         sw = load_sweep(path)
         write_members(sw)
+        study = sw.name.removeprefix("repose_")
+        done = {r["name"]: r["angle_mean_deg"] for r in committed if r["study"] == study}
+        if done:
+            print(f"{sw.name}: {sum(m.name in done for m in sw.members)} members counted done from {rows_csv}", flush=True)
         while True:
             if stop and dt.datetime.now(dt.timezone.utc) >= stop:
                 print(f"stop time {stop_at} reached; run the same command again to continue", flush=True)
                 return status
-            m = next_member(sw.members)
+            m = next_member(sw.members, done)
             if m is None or (first_only and _setting(m) != _setting(sw.members[0])):
                 break
             t0 = dt.datetime.now(dt.timezone.utc)
@@ -138,10 +144,10 @@ COLUMNS = ["study", "name", "n_particles", "friction", "rolling_friction", "sour
            "flank_creep_median_d", "loose_particles", "arrested", "arrest_time", "wall_seconds"]
 
 
-def rows_of(study: str) -> list:
+def rows_of(study: str, runs: Path = None) -> list:
     import tomllib
     rows = []
-    out = ROOT / "sweep_runs" / f"repose_{study}" / "members"
+    out = (runs or ROOT / "sweep_runs") / f"repose_{study}" / "members"
     for rep_path in sorted(out.glob("*.json")):
         toml = rep_path.with_suffix(".toml")
         if not toml.exists():
@@ -279,11 +285,20 @@ def read_rows(path: Path) -> list:
         return [{k: value(k, v) for k, v in r.items()} for r in csv.DictReader(fh)]
 
 
-def table(out: Path, rows_csv: Path = None):
-    rows = read_rows(rows_csv) if rows_csv else [r for study in KEYS for r in rows_of(study)]
+def merged_rows(rows_csv: Path = None, runs: Path = None) -> list:
+    """The rows of ``rows_csv`` as they are, and those of the member reports under ``runs`` whose
+    heap (study, name) it does not have; by study (KEYS' order), then name."""
+    rows = read_rows(rows_csv) if rows_csv else []
+    have = {(r["study"], r["name"]) for r in rows}
+    rows += [r for study in KEYS for r in rows_of(study, runs) if (study, r["name"]) not in have]
+    order = list(KEYS)
+    return sorted(rows, key=lambda r: (order.index(r["study"]), r["name"]))
+
+
+def table(out: Path, rows_csv: Path = None, runs: Path = None):
+    rows = merged_rows(rows_csv, runs)
     out.mkdir(parents=True, exist_ok=True)
-    if not rows_csv:
-        _write(out / "repose.csv", COLUMNS, rows)
+    _write(out / "repose.csv", COLUMNS, rows)
     summary = summarise(rows)
     _write(out / "repose_summary.csv", SUMMARY, summary)
     figure(summary, out / "repose.png")
@@ -301,13 +316,15 @@ def main(argv=None) -> int:
     r.add_argument("sweeps", nargs="+")
     r.add_argument("--stop-at", help="HH:MM UTC: start no member after then")
     r.add_argument("--first-only", action="store_true", help="run the first setting of each file only")
+    r.add_argument("--rows", help="a repose.csv whose heaps count as finished (the committed table)")
     t = sub.add_parser("table")
     t.add_argument("--out", default=str(ROOT / "docs" / "repose"))
-    t.add_argument("--rows", help="summarise and draw this repose.csv instead of the runs under sweep_runs/")
+    t.add_argument("--rows", help="a repose.csv whose rows are kept; the member reports add the heaps it lacks")
+    t.add_argument("--runs", default=str(ROOT / "sweep_runs"), help="the sweeps' output folder (sweep_runs/)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
-        return run(a.sweeps, a.stop_at, a.first_only)
-    table(Path(a.out), Path(a.rows) if a.rows else None)
+        return run(a.sweeps, a.stop_at, a.first_only, Path(a.rows) if a.rows else None)
+    table(Path(a.out), Path(a.rows) if a.rows else None, Path(a.runs))
     return 0
 
 

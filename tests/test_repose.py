@@ -221,13 +221,17 @@ def _study():
 
 
 def test_study_interval_and_priority():
-    """The study's interval is mean +/- t(0.975, n - 1) s / sqrt(n); its next member is the first
-    setting's until that interval is below 1 deg, then every setting's to MIN_SEEDS."""
+    """The study's interval is mean +/- t(0.975, n - 1) s / sqrt(n) from analysis.stats (no t
+    table of its own); its next member is the first setting's until that interval is below
+    1 deg, then every setting's to MIN_SEEDS; heaps of a committed table count as finished."""
+    from granucol.analysis.stats import t_two_sided
     st = _study()
+    assert not hasattr(st, "T95")
     iv = st.interval([1.0, 2.0, 3.0, float("nan")])
     assert (iv["n"], iv["mean"], iv["sd"], iv["dof"]) == (3, 2.0, 1.0, 2)
-    assert iv["half"] == pytest.approx(4.303 / math.sqrt(3.0))
-    assert st.interval([5.0])["half"] is None
+    assert iv["half"] == pytest.approx(t_two_sided(2) / math.sqrt(3.0))
+    assert iv["half"] == pytest.approx(4.303 / math.sqrt(3.0), abs=1e-3)
+    assert st.interval([5.0])["half"] is None and st.interval([5.0])["dof"] is None
 
     class M:   # a member: its setting, seed and angle, finished or not
         def __init__(self, mu, seed, angle=None):
@@ -242,6 +246,14 @@ def test_study_interval_and_priority():
     tight = [M(0.5, k, 20.0 + 0.01 * (k % 2)) for k in range(1, 9)] + [M(0.5, 9)]
     assert st.next_member(tight + other) is other[0]          # the first setting is below 1 deg
     assert st.next_member([M(0.5, 1, 20.0)]) is None
+    for k, m in enumerate(tight):
+        m.name = f"tight{k}"
+    gone = [M(0.5, k) for k in range(1, 10)]              # run files gone, rows committed
+    for m, t in zip(gone, tight):
+        m.name = t.name
+    done = {t.name: t.angle for t in tight[:8]}
+    assert st.next_member(gone + other, done) is other[0]    # as if they had been run here
+    assert st.next_member(gone + other) is gone[0]
 
 
 def test_study_table_from_the_committed_rows(tmp_path):
@@ -249,8 +261,40 @@ def test_study_table_from_the_committed_rows(tmp_path):
     from pathlib import Path
     st = _study()
     rows = Path(__file__).resolve().parent.parent / "docs" / "repose" / "repose.csv"
-    st.main(["table", "--out", str(tmp_path), "--rows", str(rows)])
+    st.main(["table", "--out", str(tmp_path), "--rows", str(rows), "--runs", str(tmp_path / "no_runs")])
+    assert (tmp_path / "repose.csv").read_text() == rows.read_text()   # the rows kept as they are
     summary = list(__import__("csv").DictReader(open(tmp_path / "repose_summary.csv")))
     size = [r for r in summary if r["study"] == "size"]
     assert len(size) == 4 and all(int(r["heaps"]) >= 8 and int(r["dof"]) == int(r["heaps"]) - 1 for r in size)
     assert (tmp_path / "repose.png").stat().st_size > 10_000
+
+
+def test_study_table_adds_new_heaps_to_the_committed_rows(tmp_path):
+    """``table --rows`` keeps the committed rows and adds the member reports' heaps it lacks."""
+    import csv
+    import json
+    from pathlib import Path
+    st = _study()
+    rows = Path(__file__).resolve().parent.parent / "docs" / "repose" / "repose.csv"
+    committed = list(csv.DictReader(open(rows)))
+    members = tmp_path / "runs" / "repose_grid" / "members"
+    members.mkdir(parents=True)
+    rep = {"repose_angle_deg": {"left": 30.0, "right": 32.0, "mean": 31.0}, "n_particles": 400,
+           "friction": 0.5, "physics": {"rolling_friction": 0.1}, "loose_particles": 2, "arrested": True,
+           "arrest_time": 30.0, "wall_seconds": 3.0,
+           "repose": {"backed_up_batches": 1, "band_lo_d": 2.5, "band_hi_d": 10.0, "heap_height_d": 12.5,
+                      "hold_time": 20.0, "drift_deg": 0.0, "flank_disks": 70, "flank_creep_max": 0.01,
+                      "flank_creep_median": 0.0}}
+    old = next(r for r in committed if r["name"] == "mu0.5_mur0.1_seed1")
+    for name, seed in (("mu0.5_mur0.1_seed999", 999), ("mu0.5_mur0.1_seed1", 1)):   # new; and one committed
+        (members / f"{name}.json").write_text(json.dumps(rep))
+        (members / f"{name}.toml").write_text(f"[run]\nseed = {seed}\n")
+    st.main(["table", "--out", str(tmp_path / "out"), "--rows", str(rows), "--runs", str(tmp_path / "runs")])
+    new = list(csv.DictReader(open(tmp_path / "out" / "repose.csv")))
+    assert len(new) == len(committed) + 1
+    assert next(r for r in new if r["name"] == "mu0.5_mur0.1_seed1") == old
+    assert next(r for r in new if r["name"] == "mu0.5_mur0.1_seed999")["angle_mean_deg"] == "31"
+    summary = list(csv.DictReader(open(tmp_path / "out" / "repose_summary.csv")))
+    setting = next(r for r in summary if r["study"] == "grid" and r["setting"] == "friction = 0.5, rolling_friction = 0.1")
+    n_old = sum(r["study"] == "grid" and r["name"].startswith("mu0.5_mur0.1_") for r in committed)
+    assert int(setting["heaps"]) == n_old + 1 and int(setting["dof"]) == n_old
