@@ -105,10 +105,10 @@ def compare_means(main_rows, sub_rows, pooled):
             y = np.array([float(r[key]) for r in sub])
             rel, dof = pooled.get((f"{mu:g}" if f"{mu:g}" in {k[0] for k in pooled} else str(mu), key), (np.nan, 0))
             if x.size and y.size and dof:
-                se = rel * abs(x.mean()) * np.sqrt(1 / x.size + 1 / y.size)
-                z = (y.mean() - x.mean()) / se
+                d = stats.difference_interval(x, y, rel * abs(x.mean()), dof)   # the pooled seed sd
+                z = d["mean"] / d["se"]
                 ratios.append(abs(z))
-                half = stats.t_two_sided(dof) * se / abs(x.mean())
+                half = d["half"] / abs(x.mean())
                 cells += [f"{x.mean():.3f} ({x.size})", f"{y.mean():.3f} ({y.size})",
                           f"{y.mean() / x.mean() - 1:+.1%} ± {half:.1%} ({dof})", f"{z:+.1f}"]
             else:

@@ -209,8 +209,8 @@ def main(argv=None) -> int:
         sd, dof = pooled_seed_std(sel)
         print(f"pooled seed-to-seed sd of one run's mean angle, {floor} floor, a = {a:g}: "
               f"{sd:.2f} deg ({dof} dof, {len(sel)} members); 95 % interval of a two-seed mean "
-              f"± {stats.t_two_sided(dof) * sd / math.sqrt(2):.2f} deg, of a difference of two "
-              f"± {stats.t_two_sided(dof) * sd:.2f} deg")
+              f"± {stats.interval(0.0, sd / math.sqrt(2), dof)['half']:.2f} deg, of a difference of two "
+              f"± {stats.interval(0.0, sd, dof)['half']:.2f} deg")
     if args.bands:
         for b in band_sensitivity(args.outputs):
             print(f"band {b['band'][0]:.0%}-{b['band'][1]:.0%} against 20%-80%, {b['floor']} floor, a = {b['a']:g}: "

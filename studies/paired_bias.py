@@ -174,8 +174,7 @@ def report(args):
         for ax, q in zip(axes, ("front", "height")):
             rel = 100 * diffs[q] / scale[q]
             m = rel.mean(axis=0)
-            n = rel.shape[0]
-            half = (stats.t_two_sided(n - 1) * rel.std(axis=0, ddof=1) / math.sqrt(n)) if n > 1 else 0 * m
+            half = np.array([stats.mean_interval(rel[:, k])["half"] or 0.0 for k in range(rel.shape[1])])
             ax.plot(t, m, ls=ls, label=name)
             ax.fill_between(t, m - half, m + half, alpha=0.15)
     axes[0].set_ylabel("front x_f: setting − reference (%)")
