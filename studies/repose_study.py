@@ -14,9 +14,9 @@ continues from a table whose run files are gone. The order is the study's priori
 files in the order given; within a file the settings (the varied keys but the seed) in the
 file's order, the first setting run until its interval is below TARGET_DEG (or its seeds run
 out), then every setting to MIN_SEEDS seeds, then more seeds where an interval is still
-TARGET_DEG or wider, the fewest seeds first. ``--stop-at HH:MM`` (UTC) starts no member after
-then; ``--first-only`` runs the first setting of each file alone (a study's priority member
-first).
+TARGET_DEG or wider or rests on fewer than MIN_AT_TARGET heaps, the fewest seeds first.
+``--stop-at HH:MM`` (UTC) starts no member after then; ``--first-only`` runs the first setting
+of each file alone (a study's priority member first).
 
 ``table`` reads every member report of the sweeps under sweep_runs/ (``--runs``) and writes
 ``repose.csv`` (one row per heap), ``repose_summary.csv`` (per study and setting: seeds, mean
@@ -42,6 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ["grid", "size", "source_width", "source_narrow", "drop_height"]   # configs/repose/<name>.toml
 TARGET_DEG = 1.0     # each angle's 95 % half-interval should be below this
 MIN_SEEDS = 8        # every setting gets this many heaps before any gets more
+MIN_AT_TARGET = 20   # an interval counts as below TARGET_DEG only from this many heaps: the seed sd of
+                     # a few heaps can be low by chance (8 heaps gave 0.75 deg where 35 give 2-3 deg)
 HOLD_CHECKED = 99.0  # t*: heaps held this long after they stopped enter the stationarity columns
 
 
@@ -99,7 +101,8 @@ def next_member(members: list, done: dict = None):
         if todo(s) and state(s)["n"] < MIN_SEEDS:
             return todo(s)[0]
     wide = [(state(s)["n"], i, s) for i, s in enumerate(order)
-            if todo(s) and (state(s)["half"] is None or state(s)["half"] >= TARGET_DEG)]
+            if todo(s) and (state(s)["half"] is None or state(s)["half"] >= TARGET_DEG
+                            or state(s)["n"] < MIN_AT_TARGET)]
     return todo(min(wide)[2])[0] if wide else None
 
 

@@ -254,6 +254,9 @@ def test_study_interval_and_priority():
     done = {t.name: t.angle for t in tight[:8]}
     assert st.next_member(gone + other, done) is other[0]    # as if they had been run here
     assert st.next_member(gone + other) is gone[0]
+    # below 1 deg from 8 heaps, but fewer than MIN_AT_TARGET: more seeds once the others have 8
+    full = [M(0.3, k, 20.0 + 5.0 * (k % 2)) for k in range(1, 9)]
+    assert st.next_member(tight + full) is tight[8]
 
 
 def test_study_table_from_the_committed_rows(tmp_path):
