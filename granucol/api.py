@@ -135,8 +135,11 @@ class Run:
 
     def energies(self) -> dict:
         """{'time': [F], 'potential_energy': [F], 'kinetic_energy', 'rotational_energy',
-        'elastic_energy', 'dissipated_hysteresis', 'dissipated_friction', 'dissipated_rolling'}
-        in m g d (the last zeros without rolling resistance)."""
+        'elastic_energy', then 'dissipated_<role>' of each loss channel of the model} in m g d:
+        for the default model 'dissipated_hysteresis', 'dissipated_friction',
+        'dissipated_rolling' (the last zeros without rolling resistance); with
+        contact.normal = "hooke" 'dissipated_damping' in place of the first (kernels/model.py
+        names the roles)."""
         return self._file.energies()
 
     def report(self) -> dict:

@@ -57,8 +57,9 @@ def members(directory: Path) -> list[dict]:
             st = run.state()
             steps = run.attrs.get("steps")
         params = model_parameters(cfg)
-        overlap = max(float(st.contact_dmax.max()) if st.contact_dmax.size else 0.0,
-                      float(st.wall_dmax.max()))
+        dmax = st.contact_history["delta_max"]
+        overlap = max(float(dmax.max()) if dmax.size else 0.0,
+                      float(st.wall_history["delta_max"].max()))
         n = int(rep["n_particles"])
         if steps is None:
             steps = int(round(rep["end_time"] / params.dt))

@@ -28,6 +28,13 @@ def jammed_box(n=40, seed=3, half_width=3.0):
     return np.column_stack([x, y]), vel, omega, radius
 
 
+def contact_rows(sim):
+    """A Simulation's live disk-disk contacts as (keys, xi, delta_max) (the default model's
+    columns, in the order the tests' recorded hashes take them)."""
+    keys, cols = sim.contact_history()
+    return keys, cols["xi"], cols["delta_max"]
+
+
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory):
     """A folder with a tiny column prepared and collapsed once through the command line

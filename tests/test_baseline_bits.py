@@ -2,7 +2,7 @@
 
 A column is prepared and collapsed by this checkout with the new options spelled out at their
 off values; every dataset the old code writes (frames, energy series, the final state, the
-contact history) must hash the same as the old code's.
+contact history) must hash the same as the old code's, under its name of today (RENAMED).
 
 Slow tier (CI runs it after the quick tier): the old code itself, BASELINE (the last commit
 before rolling resistance and the glued floor, taken from git into a cache folder, compiled
@@ -131,9 +131,31 @@ def recorded_versions_here() -> bool:
     return here == RECORDED_WITH
 
 
-def _assert_same(old: dict, new: dict):
+# where the old code's datasets are now: the State's history block and losses became named
+# groups (runfile.LEGACY_STATE), and each law's loss is booked under its own role (hooke's
+# normal loss, which the old code kept as the hysteresis, is the dashpot's damping); the bits
+# are the same
+RENAMED = {"granucol/state/contact_dmax": "granucol/state/contact_history/delta_max",
+           "granucol/state/contact_xi": "granucol/state/contact_history/xi",
+           "granucol/state/wall_dmax": "granucol/state/wall_history/delta_max",
+           "granucol/state/wall_xi": "granucol/state/wall_history/xi",
+           "granucol/state/diss_hyst": "granucol/state/losses/{normal}",
+           "granucol/state/diss_fric": "granucol/state/losses/friction",
+           "observables/dissipated_hysteresis/value": "observables/dissipated_{normal}/value",
+           "observables/dissipated_hysteresis/step": "observables/dissipated_{normal}/step",
+           "observables/dissipated_hysteresis/time": "observables/dissipated_{normal}/time"}
+NORMAL_LOSS = {"walton_braun": "hysteresis", "hooke": "damping"}
+# the old code's zeros for a history column the model does not have (hooke keeps no delta_max):
+# the history block holds the model's columns only
+NOT_KEPT = {"walton_braun": (), "hooke": ("granucol/state/contact_dmax", "granucol/state/wall_dmax")}
+
+
+def _assert_same(old: dict, new: dict, case: str):
     assert len(old) > 30                      # frames, energies, the final state, history
-    changed = sorted(k for k in old if new.get(k) != old[k])
+    where = {k: RENAMED.get(k, k).format(normal=NORMAL_LOSS[case]) for k in old
+             if k not in NOT_KEPT[case]}
+    assert where["granucol/state/contact_xi"] in new and where["granucol/state/diss_hyst"] in new
+    changed = sorted(k for k in where if new.get(where[k]) != old[k])
     assert not changed, f"datasets differ from the code before issue 14: {changed}"
 
 
@@ -141,7 +163,7 @@ def _assert_same(old: dict, new: dict):
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_off_options_leave_the_paper_model_bit_for_bit(case, tmp_path):
     new = run_hashes(case, REPO, NEW_KEYS, tmp_path / "new")
-    _assert_same(old_hashes(case, tmp_path / "old"), new)
+    _assert_same(old_hashes(case, tmp_path / "old"), new, case)
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -157,4 +179,4 @@ def test_off_options_give_the_recorded_bits_of_the_paper_model(case, tmp_path):
         old = json.loads(STORED.read_text())[case]
     else:   # the recorded bits may not hold with other versions: run the old code
         old = old_hashes(case, tmp_path / "old")
-    _assert_same(old, new)
+    _assert_same(old, new, case)

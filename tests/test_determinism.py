@@ -12,7 +12,7 @@ SCRIPT = r"""
 import hashlib, json, sys
 import numpy as np
 sys.path.insert(0, {tests!r})
-from conftest import jammed_box, params
+from conftest import contact_rows, jammed_box, params
 from granucol.core.simulation import Simulation, State
 import numba
 if not {marked}:   # the pair kernel stores the zeros of every open pair again
@@ -30,8 +30,9 @@ for skin, walls, full_floor in {scenes!r}:
     sim.run(1500)
     reach = sim._floor_reach()
     h = hashlib.sha256()
-    for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.diss_fric, st.diss_hyst, st.elastic,
-              st.wall_xi, st.wall_dmax, *sim.contact_rows()):
+    for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.losses["friction"],
+              st.losses["hysteresis"], st.elastic, st.wall_history["xi"], st.wall_history["delta_max"],
+              *contact_rows(sim)):
         h.update(np.ascontiguousarray(a).tobytes())
     rows.append({{"hash": h.hexdigest(), "threads": numba.get_num_threads(), "rebuilds": sim.rebuilds,
                  "reach": reach, "n": st.n}})

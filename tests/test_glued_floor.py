@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import TINY_TOML, jammed_box, params
+from conftest import TINY_TOML, contact_rows, jammed_box, params
 from granucol.analysis import deposit as analysis
 from granucol.cli import main
 from granucol.core.config import build_config, config_from_text
@@ -213,8 +213,9 @@ def test_flat_floor_is_bit_identical_to_the_code_before():
     sim.run(1500)
     e = sim.energies()
     h = hashlib.sha256()
-    for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.diss_fric, st.diss_hyst, st.elastic,
-              st.wall_xi, st.wall_dmax, *sim.contact_rows(),
+    for a in (st.pos, st.vel, st.omega, st.force, st.torque, st.losses["friction"],
+              st.losses["hysteresis"], st.elastic, st.wall_history["xi"], st.wall_history["delta_max"],
+              *contact_rows(sim),
               np.array([e.potential, e.kinetic, e.rotational, e.elastic])):
         h.update(np.ascontiguousarray(a).tobytes())
     assert h.hexdigest() == FLAT_HASH
@@ -256,7 +257,10 @@ def test_only_the_reachable_part_of_the_row_is_simulated_and_the_results_do_not_
     a, b = states
     for name in State.ARRAYS:
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
-    for x, y in zip(sims[0].contact_rows(), sims[1].contact_rows()):
+    for block in State.BLOCKS:
+        x, y = getattr(a, block), getattr(b, block)
+        assert list(x) == list(y) and all(np.array_equal(x[k], y[k]) for k in x), block
+    for x, y in zip(contact_rows(sims[0]), contact_rows(sims[1])):
         assert np.array_equal(x, y)
     assert sims[0].energies() == sims[1].energies()
     assert np.array_equal(sims[0].glued_positions(), sims[1].glued_positions())

@@ -59,7 +59,7 @@ def test_a_law_from_outside_the_package_runs_a_collapse(registered):
         state, e0, e = _collapse(dataclasses.replace(p, dt=fraction * p.collision_time))
         assert np.abs(state.pos[:, 0]).max() > 8.0          # the column spread beyond its walls
         assert e.potential < 0.5 * e0
-        assert e.dissipated_hysteresis > 0.1 * e0           # the dashpot's work, its loss channel
+        assert e.dissipated_damping > 0.1 * e0              # the dashpot's work, its loss role
         assert e.dissipated_friction > 0.1 * e0
         errors.append(abs(e.total - e0) / e0)
     # the balance closes as dt -> 0, at first order (the dashpot's work is booked from the

@@ -36,7 +36,8 @@ def test_kernels_match_reference_with_walls_friction_and_hysteresis(integrator):
     np.testing.assert_allclose(st.pos, ref.pos, rtol=0, atol=1e-11 * scale)
     np.testing.assert_allclose(st.vel, ref.vel, rtol=0, atol=1e-8)
     np.testing.assert_allclose(st.omega, ref.omega, rtol=0, atol=1e-7)
-    keys, xi, dmax = sim.contact_rows()
+    keys, cols = sim.contact_history()
+    xi, dmax = cols["xi"], cols["delta_max"]
     n = st.n
     got = {(int(k) // n, int(k) % n): (x, d) for k, x, d in zip(keys, xi, dmax)}
     assert set(got) == set(ref.pairs)
@@ -71,7 +72,8 @@ def test_kernels_match_reference_with_rolling_resistance():
     assert set(got) == set(ref.pairs)
     for key, phi in got.items():
         assert abs(phi - ref.pairs[key][2]) < 1e-12
-    wall = {(i, w): st.wall_phi[i, w] for i in range(n) for w in range(3) if st.wall_phi[i, w] != 0.0}
+    phi = st.wall_history["phi"]
+    wall = {(i, w): phi[i, w] for i in range(n) for w in range(3) if phi[i, w] != 0.0}
     assert wall and set(wall) == {k for k, h in ref.walls.items() if h[2] != 0.0}
     e = sim.energies()
     assert ref.dissipated_rolling > 0

@@ -21,7 +21,7 @@ def test_largest_overlaps_reported(tiny_run, tmp_path, capsys):
     assert rep["max_overlap"] == attrs["max_overlap"] > 0
     assert 0 < rep["max_overlap_radius"] < 0.2
     assert rep["max_overlap"] == pytest.approx(rep["max_overlap_radius"] * 0.5, rel=0.11)
-    final = max(st.contact_dmax.max(), st.wall_dmax.max())
+    final = max(st.contact_history["delta_max"].max(), st.wall_history["delta_max"].max())
     assert rep["max_overlap_final"] == final and 0 < final <= rep["max_overlap"] * (1 + 1e-12)
     with open(tmp_path / "r.csv", newline="") as f:
         row = next(csv.DictReader(f))

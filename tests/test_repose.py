@@ -75,13 +75,12 @@ def test_grow_reencodes_history_keys():
     st.glued_pos, st.glued_radius = np.zeros((g, 2)), np.full(g, 0.5)
     pairs = [(0, 1), (1, 3), (2, 4)]
     st.contact_keys = np.array([i * (n + g) + j for i, j in pairs], np.int64)
-    st.contact_xi = np.array([0.1, 0.2, 0.3])
-    st.contact_dmax = np.array([0.01, 0.02, 0.03])
-    st.contact_phi = np.zeros(3)
+    st.contact_history = {"delta_max": np.array([0.01, 0.02, 0.03]), "xi": np.array([0.1, 0.2, 0.3]),
+                          "phi": np.zeros(3)}
     new = grow(st, np.array([[5.0, 3.0], [6.0, 3.0]]), np.full(b, 0.5), stripe=4)
     m = n + b + g
     assert new.contact_keys.tolist() == [0 * m + 1, 1 * m + 5, 2 * m + 6]
-    assert new.contact_xi.tolist() == [0.1, 0.2, 0.3]
+    assert new.contact_history["xi"].tolist() == [0.1, 0.2, 0.3]
     assert new.n == 5 and new.stripe.tolist() == [0, 0, 0, 4, 4]
     assert np.all(new.vel[3:] == 0) and not new.forces_valid and new.ref_pos is None
     assert np.all(np.diff(new.contact_keys) > 0)

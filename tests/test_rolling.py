@@ -76,9 +76,9 @@ def test_a_rolling_box_closes_its_energy_balance_and_books_rolling_work():
     st, sim, e0 = _box(0.1)
     e = sim.energies()
     assert e.dissipated_rolling > 0.01 * e0
-    assert np.any(st.wall_phi != 0.0) and np.any(sim.contact_history()[1]["phi"] != 0.0)
+    assert np.any(st.wall_history["phi"] != 0.0) and np.any(sim.contact_history()[1]["phi"] != 0.0)
     off, sim_off, e0_off = _box(0.0)
-    assert sim_off.energies().dissipated_rolling == 0.0 and not off.wall_phi.any()
+    assert sim_off.energies().dissipated_rolling == 0.0 and "phi" not in off.wall_history
     # the box starts jammed (overlaps of 1e-2 d): Verlet's error of its first impacts sets
     # the level, the same with and without the rolling spring
     error_off = abs(sim_off.energies().total - e0_off) / e0_off
@@ -92,8 +92,11 @@ def test_rolling_history_survives_rebuilds_and_snapshots():
     again = Simulation(snap, sim.params)
     sim.run(300)
     again.run(300)
-    for name in ("pos", "vel", "omega", "wall_phi", "diss_roll", "diss_fric"):
+    for name in ("pos", "vel", "omega"):
         np.testing.assert_array_equal(getattr(sim.state, name), getattr(again.state, name))
+    np.testing.assert_array_equal(sim.state.wall_history["phi"], again.state.wall_history["phi"])
+    for role in ("rolling", "friction"):
+        np.testing.assert_array_equal(sim.state.losses[role], again.state.losses[role])
 
 
 SCRIPT = r"""
@@ -113,7 +116,7 @@ for skin in {skins!r}:   # one box after the other in this process
     sim.run(1500)
     h = hashlib.sha256()
     keys, cols = sim.contact_history()
-    for a in (st.pos, st.vel, st.omega, st.torque, st.diss_roll, st.wall_phi, keys, cols["phi"]):
+    for a in (st.pos, st.vel, st.omega, st.torque, st.losses["rolling"], st.wall_history["phi"], keys, cols["phi"]):
         h.update(np.ascontiguousarray(a).tobytes())
     out.append([numba.get_num_threads(), sim.rebuilds, h.hexdigest()])
 print(json.dumps(out))
@@ -162,13 +165,13 @@ def test_files_written_before_rolling_resistance_still_open(tiny_run, tmp_path):
     old.write_bytes((tiny_run / "tiny.h5").read_bytes())
     with h5py.File(old, "r+") as f:          # what a file of the code before looked like
         del f["observables/dissipated_rolling"]
-        for name in ("wall_phi", "diss_roll", "contact_phi"):
-            del f[f"granucol/state/{name}"]
+        del f["granucol/state/losses/rolling"]
     with RunFile(old) as f:
         st = f.state()
-        assert not st.wall_phi.any() and not st.diss_roll.any()
-        assert st.contact_phi.shape == st.contact_keys.shape
+        assert "rolling" not in st.losses and "phi" not in st.wall_history
         assert not f.energies()["dissipated_rolling"].any()
+        sim = Simulation(st, model_parameters(f.config()))     # the channel adopted as zeros
+        assert not sim.state.losses["rolling"].any()
     assert main(["analyze", str(old), "--json"]) == 0
 
 

@@ -77,7 +77,8 @@ def test_two_disk_trajectory(law, name):
         np.testing.assert_allclose(s.pos, frame["pos"], rtol=RTOL, atol=ATOL)
         np.testing.assert_allclose(s.vel, frame["vel"], rtol=RTOL, atol=1e-10)
         np.testing.assert_allclose(s.omega, frame["omega"], rtol=RTOL, atol=1e-10)
-        got = (e.kinetic, e.rotational, e.dissipated_hysteresis, e.dissipated_friction)
+        # the data's "dissipated_hysteresis" is the normal law's loss (hooke's: its damping)
+        got = (e.kinetic, e.rotational, e.dissipated[sim.model.loss_roles[0]], e.dissipated_friction)
         want = (frame["kinetic"], frame["rotational"], frame["dissipated_hysteresis"], frame["dissipated_friction"])
         np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-12)
         touched |= frame["dissipated_hysteresis"] > 0

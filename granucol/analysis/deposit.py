@@ -368,8 +368,10 @@ def final_overlap(state) -> float:
     positions: the measure of a law that keeps none, hooke), disk-disk, glued and wall."""
     from granucol.core.simulation import wall_overlaps
     n = state.n
-    deepest = [float(state.contact_dmax.max()) if state.contact_dmax.size else 0.0,
-               float(state.wall_dmax.max()) if state.wall_dmax.size else 0.0,
+    contact_dmax = state.contact_history.get("delta_max", np.zeros(0))
+    wall_dmax = state.wall_history.get("delta_max", np.zeros(0))
+    deepest = [float(contact_dmax.max()) if contact_dmax.size else 0.0,
+               float(wall_dmax.max()) if wall_dmax.size else 0.0,
                float(wall_overlaps(state.pos, state.radius, state.side_walls, state.half_width).max()) if n else 0.0]
     keys = np.asarray(state.contact_keys, np.int64)
     if keys.size:   # key = id_a * (N + G) + id_b, ids >= N the glued disks (kernels/history.py)
@@ -399,13 +401,22 @@ def stripes(pos, height, n_stripes) -> np.ndarray:
     return np.clip((pos[:, 1] / height * n_stripes).astype(np.int32), 0, n_stripes - 1)
 
 
+LOSS_SHORT = {"hysteresis": "hyst"}   # a loss role's name in the report's table, where shorter
+
+
+def _loss_keys(e: dict) -> list:
+    """The keys dissipated_<role> of a report's energy (or a run's energy series), in the
+    order of the model's laws."""
+    return [k for k in e if k.startswith("dissipated_") and k != "dissipated_direct"]
+
+
 def _direct_line(e: dict) -> tuple:
-    """The report's line of the booked losses (the rolling term only where it exists)."""
-    parts = f"{e['dissipated_hysteresis']:.4f} + {e['dissipated_friction']:.4f}"
-    if e.get("dissipated_rolling", 0.0) == 0.0:
-        return "dissipated, direct (hyst + friction)", f"{e['dissipated_direct']:.4f} ({parts})"
-    return ("dissipated, direct (hyst + friction + rolling)",
-            f"{e['dissipated_direct']:.4f} ({parts} + {e['dissipated_rolling']:.4f})")
+    """The report's line of the booked losses, one term per loss role (the rolling term only
+    where it is not zero)."""
+    keys = [k for k in _loss_keys(e) if k != "dissipated_rolling" or e[k] != 0.0]
+    names = [LOSS_SHORT.get(k[len("dissipated_"):], k[len("dissipated_"):]) for k in keys]
+    parts = " + ".join(f"{e[k]:.4f}" for k in keys)
+    return f"dissipated, direct ({' + '.join(names)})", f"{e['dissipated_direct']:.4f} ({parts})"
 
 
 def physics_of(prm: dict) -> dict:
@@ -472,8 +483,11 @@ def report(run) -> dict:
     totals = sum(en[k] for k in en if k != "time")
     balance = np.abs(totals - totals[0]) / e0
     ep, ek, er = final["potential_energy"] / e0, final["kinetic_energy"] / e0, final["rotational_energy"] / e0
-    diss_direct = (final["dissipated_hysteresis"] + final["dissipated_friction"]
-                   + final["dissipated_rolling"]) / e0
+    losses = _loss_keys(final)
+    diss_direct = 0.0
+    for k in losses:    # left to right in the order of the laws
+        diss_direct += final[k]
+    diss_direct /= e0
     ek_series = en["kinetic_energy"] / e0
     peak = int(np.argmax(ek_series))
     creep = creeping(pos, state.radius, state.vel, state.omega, mask)
@@ -527,9 +541,7 @@ def report(run) -> dict:
             "elastic": final["elastic_energy"] / e0,
             "dissipated": 1.0 - ep - ek,
             "dissipated_direct": diss_direct,
-            "dissipated_hysteresis": final["dissipated_hysteresis"] / e0,
-            "dissipated_friction": final["dissipated_friction"] / e0,
-            "dissipated_rolling": final["dissipated_rolling"] / e0,
+            **{k: final[k] / e0 for k in losses},     # dissipated_<role> of each loss role
             "balance_error": float(balance[-1]),
             "balance_error_max": float(balance.max()),
             "initial_elastic": start["elastic_energy"] / e0,

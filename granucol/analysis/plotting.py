@@ -2,6 +2,7 @@
 energy budget against time (Fig. 2). Disks are drawn as circles at their true radii."""
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -242,10 +243,16 @@ def draw_height_spread(ax, frame, r0, top: float = 0.0):
             color="crimson", fontsize="x-small", ha="left", va="center")
 
 
+# the legend's name of a loss role (kernels/model.py); another role is named as it is
+LOSS_LABELS = {"hysteresis": "hysteresis", "damping": "viscous damping",
+               "friction": "sliding friction", "rolling": "rolling resistance"}
+
+
 def figure_energies(run, path: Path):
     """Figure 2: E_p*, E_k*, E_rot* and E_diss* = 1 - E_p* - E_k* (the paper's balance, E_rot
-    inside it) against t*, and the losses booked in the kernels: hysteresis, friction and,
-    where it is not zero, rolling resistance, and their sum."""
+    inside it) against t*, and the losses booked in the kernels, one curve per loss role
+    (hysteresis or the dashpot's damping, friction and, where it is not zero, rolling
+    resistance), and their sum."""
     en = run.energies()
     e0 = float(run.attrs["initial_potential_energy"])
     t = en["time"]
@@ -256,10 +263,10 @@ def figure_energies(run, path: Path):
     ax.plot(t, ek, "--", label="$E_k^*$ (translation)")
     ax.plot(t, en["rotational_energy"] / e0, "--", lw=1, label="$E_{rot}^*$")
     ax.plot(t, 1.0 - ep - ek, "-.", label="$E_{diss}^* = 1 - E_p^* - E_k^*$")
-    channels = [("dissipated_hysteresis", "lost: hysteresis"), ("dissipated_friction", "lost: sliding friction"),
-                ("dissipated_rolling", "lost: rolling resistance")]
+    channels = [(k, "lost: " + LOSS_LABELS.get(k[len("dissipated_"):], k[len("dissipated_"):]))
+                for k in en if k.startswith("dissipated_")]      # one per loss role
     direct = sum(en[k] for k, _ in channels) / e0
-    for (k, label), style in zip(channels, ((0, (1, 1)), (0, (3, 1, 1, 1)), (0, (5, 2)))):
+    for (k, label), style in zip(channels, itertools.cycle(((0, (1, 1)), (0, (3, 1, 1, 1)), (0, (5, 2))))):
         if k == "dissipated_rolling" and not np.any(en[k]):
             continue
         ax.plot(t, en[k] / e0, ls=style, lw=1, label=label)

@@ -135,6 +135,7 @@ def scene_state(n: int, source=None, floor: str = "flat") -> State:
 def _state_bytes(sim: Simulation) -> int:
     s = sim.state
     arrays = [getattr(s, name) for name in State.ARRAYS] + list(sim.slots.values())
+    arrays += [a for block in State.BLOCKS for a in getattr(s, block).values()]
     arrays += list(sim._lists) + [sim._hist, sim._rec, sim._own, sim.whist]
     arrays += [sim.inv_mass, sim.inv_inertia, sim.ids, sim.ref_pos]
     return int(sum(a.nbytes for a in arrays))
@@ -227,7 +228,7 @@ def measure(n: int, threads: int, steps: int, repeats: int, source=None, quiet=T
               "rebuilds_per_1000_steps": 1000.0 * rebuild_rate,
               "kernel_share": {k: v / total for k, v in per_step.items()},
               "kernel_seconds_per_call": per_call,
-              "contacts_per_particle": float(2 * sim.contact_rows()[0].size / st.n),
+              "contacts_per_particle": float(2 * sim.contact_history()[0].size / st.n),
               "bytes_per_particle": _state_bytes(sim) / st.n}
     if not quiet:
         print(f"[bench] N = {st.n:6d}{'' if floor == 'flat' else f' on the {floor} floor ({st.n_glued} fixed)'}, "

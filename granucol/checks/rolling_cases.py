@@ -123,7 +123,7 @@ def rocked_disk(mu_r: float, torque: float, duration: float):
         w += torque * p.dt * (st.omega[0] + 0.5 * kick)
         st.omega[0] += kick
         sim.run(1)
-        times[s], phi[s], omega[s], work[s] = st.time, st.wall_phi[0, 0], st.omega[0], w
+        times[s], phi[s], omega[s], work[s] = st.time, st.wall_history["phi"][0, 0], st.omega[0], w
         change[s] = sim.energies().total - e0
     return times, phi, omega, work, change, sim
 

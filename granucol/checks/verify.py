@@ -139,11 +139,12 @@ def floor_force(st):
 
 
 def _energy_check(name, imp: Impact, inputs, tol=1e-5):
-    """Hysteresis loss + friction work = lost kinetic energy (case 9)."""
+    """The losses of every channel (hysteresis or damping, friction, rolling) = lost kinetic
+    energy (case 9)."""
     e = imp.sim.energies()
     lost = imp.energy0 - (e.kinetic + e.rotational + e.potential + e.elastic)
-    booked = e.dissipated_hysteresis + e.dissipated_friction + e.dissipated_rolling
-    return Check(name, "dissipated / E_k0 (hysteresis + friction + rolling)", booked / imp.energy0,
+    booked = sum(e.dissipated.values())
+    return Check(name, f"dissipated / E_k0 ({' + '.join(e.dissipated)})", booked / imp.energy0,
                  lost / imp.energy0, tol, inputs, scale=1.0)
 
 
@@ -242,7 +243,7 @@ def case_repeated_impacts(n_impacts=6):
               for k in range(1, len(speeds))]
     checks.append(Check(name, "impacts seen", float(len(speeds) - 1), float(n_impacts), 0.0, inp))
     checks.append(Check(name, "live disk-disk history rows after separation",
-                        float(sim.contact_rows()[0].size), 0.0, 0.0, inp, scale=1.0))
+                        float(sim.contact_history()[0].size), 0.0, 0.0, inp, scale=1.0))
     return checks
 
 
@@ -298,7 +299,7 @@ def oblique_sweep(mu=0.1, eps=0.75, speed=1.0, angles=OBLIQUE_ANGLES):
         rows.append({"theta": theta, "vt": vt, "vn": vn, "vt_out": float(imp.vel[0, 0]),
                      "vn_out": float(imp.vel[0, 1]), "spin_out": float(imp.omega[0] * r),
                      "slip_out": float(imp.vel[0, 0] + imp.omega[0] * r),
-                     "wall_spring_after": float(np.abs(imp.sim.state.wall_xi).max()),
+                     "wall_spring_after": float(np.abs(imp.sim.state.wall_history["xi"]).max()),
                      "mu": mu, "eps": eps, "impact": imp})
     return rows
 

@@ -56,12 +56,15 @@ class State:
     """Complete state of N disks, internal units (d, m, sqrt(d/g)).
 
     pos, vel, force: [N, 2]; omega, torque: [N]; radius, mass: [N]; stripe: [N] int tracer
-    band; wall_xi, wall_dmax, wall_phi: [N, 3] history against (floor, left, right);
-    diss_hyst, diss_fric, diss_roll: [N] cumulative losses (m g d); elastic: [N] stored spring
-    energy (m g d); contact_keys/xi/dmax/phi: [K] disk-disk history rows (see
-    kernels/history.py; a key counts the glued disks after the N mobile ones: ids N ..
-    N+G-1). The rolling arrays (wall_phi, contact_phi, diss_roll) stay zero in a model
-    without rolling resistance; files written before they existed read them as zeros.
+    band; elastic: [N] stored spring energy (m g d); contact_keys: [K] the disk-disk contacts
+    with history (see kernels/history.py; a key counts the glued disks after the N mobile
+    ones: ids N .. N+G-1).
+    The history block and the books, by the names the laws declare (kernels/model.py):
+    contact_history {column: [K]} the disk-disk rows of each history column (HISTORY: e.g.
+    delta_max (d), xi (d), phi (rad)), wall_history {column: [N, 3]} the same against (floor,
+    left, right); losses {role: [N]} the cumulative loss of each channel (LOSS: e.g.
+    hysteresis, friction, rolling; m g d). A Simulation makes them hold exactly its model's
+    columns and roles (a missing one as zeros); ``State.at_rest`` leaves them empty.
     glued_pos [G, 2], glued_radius [G]: the fixed disks of a glued floor (core/floor.py; G = 0
     on the flat floor), never moved, outside every per-disk array above; floor_top: the
     height (d) potential energy is measured from (the row top; 0 on the flat floor).
@@ -78,14 +81,11 @@ class State:
     stripe: np.ndarray
     force: np.ndarray
     torque: np.ndarray
-    wall_xi: np.ndarray
-    wall_dmax: np.ndarray
-    diss_hyst: np.ndarray
-    diss_fric: np.ndarray
     elastic: np.ndarray
     contact_keys: np.ndarray
-    contact_xi: np.ndarray
-    contact_dmax: np.ndarray
+    contact_history: dict = field(default_factory=dict)
+    wall_history: dict = field(default_factory=dict)
+    losses: dict = field(default_factory=dict)
     side_walls: bool = True
     half_width: float = 0.0
     step: int = 0
@@ -94,21 +94,22 @@ class State:
     glued_pos: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     glued_radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
     floor_top: float = 0.0
-    wall_phi: np.ndarray = None
-    diss_roll: np.ndarray = None
-    contact_phi: np.ndarray = None
     ref_pos: np.ndarray = None
 
-    ARRAYS = ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "wall_xi",
-              "wall_dmax", "diss_hyst", "diss_fric", "elastic", "contact_keys", "contact_xi",
-              "contact_dmax", "wall_phi", "diss_roll", "contact_phi")
-    OPTIONAL = ("wall_phi", "diss_roll", "contact_phi")   # zeros when a file lacks them
+    ARRAYS = ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "elastic",
+              "contact_keys")
+    BLOCKS = ("contact_history", "wall_history", "losses")   # {name: array} each
 
-    def __post_init__(self):
-        n, k = self.pos.shape[0], np.asarray(self.contact_keys).size
-        for name, shape in (("wall_phi", (n, 3)), ("diss_roll", (n,)), ("contact_phi", (k,))):
-            if getattr(self, name) is None:
-                setattr(self, name, np.zeros(shape))
+    def adopt(self, columns: tuple, roles: tuple):
+        """Make the history block hold exactly the history columns ``columns`` and the losses
+        exactly the loss roles ``roles`` (a model's): those it lacks as zeros, others dropped."""
+        n, k = self.n, np.asarray(self.contact_keys).size
+        for block, names, shape in ((self.contact_history, columns, (k,)),
+                                    (self.wall_history, columns, (n, 3)),
+                                    (self.losses, roles, (n,))):
+            kept = {name: block.get(name, np.zeros(shape)) for name in names}
+            block.clear()
+            block.update(kept)
 
     @property
     def n(self) -> int:
@@ -132,13 +133,13 @@ class State:
         return cls(pos=np.ascontiguousarray(pos, float), vel=z(n, 2), omega=z(n),
                    radius=np.ascontiguousarray(radius, float), mass=(2.0 * radius) ** 2,
                    stripe=np.zeros(n, np.int32) if stripe is None else stripe,
-                   force=z(n, 2), torque=z(n), wall_xi=z(n, 3), wall_dmax=z(n, 3),
-                   diss_hyst=z(n), diss_fric=z(n), elastic=z(n),
-                   contact_keys=np.zeros(0, np.int64), contact_xi=z(0), contact_dmax=z(0),
+                   force=z(n, 2), torque=z(n), elastic=z(n),
+                   contact_keys=np.zeros(0, np.int64),
                    side_walls=side_walls, half_width=half_width)
 
     def copy(self) -> "State":
         kw = {k: getattr(self, k).copy() for k in self.ARRAYS}
+        kw.update({b: {name: a.copy() for name, a in getattr(self, b).items()} for b in self.BLOCKS})
         return State(**kw, side_walls=self.side_walls, half_width=self.half_width,
                      step=self.step, time=self.time, forces_valid=self.forces_valid,
                      glued_pos=self.glued_pos.copy(), glued_radius=self.glued_radius.copy(),
@@ -148,27 +149,36 @@ class State:
 
 @dataclass
 class Energies:
-    """Sums over all disks, in m g d."""
+    """Sums over all disks, in m g d; ``dissipated`` {role: loss} has one entry per loss
+    channel of the model (State.losses), also read as the attribute dissipated_<role>
+    (dissipated_hysteresis, dissipated_friction, ...; AttributeError for a role the model
+    lacks)."""
     potential: float
     kinetic: float
     rotational: float
     elastic: float
-    dissipated_hysteresis: float
-    dissipated_friction: float
-    dissipated_rolling: float = 0.0
+    dissipated: dict
+
+    def __getattr__(self, name):
+        role = name[len("dissipated_"):] if name.startswith("dissipated_") else None
+        if role is not None and role in self.__dict__.get("dissipated", {}):
+            return self.dissipated[role]
+        raise AttributeError(f"{type(self).__name__} has no {name!r}")
 
     @property
     def total(self) -> float:
-        return (self.potential + self.kinetic + self.rotational + self.elastic
-                + self.dissipated_hysteresis + self.dissipated_friction
-                + self.dissipated_rolling)
+        total = self.potential + self.kinetic + self.rotational + self.elastic
+        for loss in self.dissipated.values():   # left to right, as the channels are listed
+            total += loss
+        return total
 
 
-SLOT_ARRAYS = ("pos", "vel", "omega", "force", "torque", "radius", "mass", "diss_hyst",
-               "diss_fric", "elastic", "diss_roll")
+# the per-disk slot arrays; diss_n, diss_t, diss_r are the books of the normal, tangential and
+# rolling law (kernels/records.Books), the State's losses of the model's loss_roles
+LOSS_SLOTS = ("diss_n", "diss_t", "diss_r")
+SLOT_ARRAYS = ("pos", "vel", "omega", "force", "torque", "radius", "mass", "diss_n",
+               "diss_t", "elastic", "diss_r")
 VECTORS = ("pos", "vel", "force")     # [N, 2] in a State, [2, N] in the slots
-WALL_HISTORY = {"xi": "wall_xi", "delta_max": "wall_dmax", "phi": "wall_phi"}   # [N, 3] each
-CONTACT_HISTORY = {"xi": "contact_xi", "delta_max": "contact_dmax", "phi": "contact_phi"}
 
 
 def _axis(name: str) -> int:
@@ -253,9 +263,10 @@ class Simulation:
         h_open, h_close = KICKS[params.integrator]
         self.prm = self.model.pack(params, h_open, h_close)
         self._lists = None
+        state.adopt(self.model.history_columns, self.model.loss_roles)
         self._pull()
         self._rebuild(state.contact_keys, self.model.history_from_state(
-            {c: getattr(state, a) for c, a in CONTACT_HISTORY.items()}), built_at)
+            state.contact_history, state.contact_keys.size), built_at)
         self._push()
         if not state.forces_valid:
             self.compute_forces(advance_history=False)
@@ -351,6 +362,14 @@ class Simulation:
         return float(self.state.radius[disk_id] if disk_id < n else self.state.glued_radius[disk_id - n])
 
     # -- slots -------------------------------------------------------------------------
+    def _per_disk(self) -> dict:
+        """{slot array name: the State's array of it, by id}: the State's fields, and for
+        LOSS_SLOTS its losses of the model's loss roles (normal, tangential, rolling)."""
+        s = self.state
+        out = {name: getattr(s, name) for name in SLOT_ARRAYS if name not in LOSS_SLOTS}
+        out.update(zip(LOSS_SLOTS, (s.losses[role] for role in self.model.loss_roles)))
+        return out
+
     def _pull(self):
         """Copy the State's per-disk arrays into slot order (the [N, 2] ones as [2, N] blocks,
         whose rows the kernels take as x and y arrays)."""
@@ -358,10 +377,11 @@ class Simulation:
         if self.n_glued:
             self._pull_glued()
             return
-        self.slots = {name: _to_slots(name, getattr(s, name)[order]) for name in SLOT_ARRAYS}
+        arrays = self._per_disk()
+        self.slots = {name: _to_slots(name, arrays[name][order]) for name in SLOT_ARRAYS}
         self.whist = np.ascontiguousarray(    # [H, 3N], column w N + i (kernels/model.py)
             self.model.history_from_state(
-                {c: getattr(s, a)[order].T for c, a in WALL_HISTORY.items()}).T)
+                {c: a[order].T for c, a in s.wall_history.items()}, 3 * order.size).T)
         mass, radius = self.slots["mass"], self.slots["radius"]
         self.inv_mass = 1.0 / mass
         self.inv_inertia = 1.0 / (0.5 * mass * radius ** 2)
@@ -371,13 +391,14 @@ class Simulation:
         inertia 0, no wall history."""
         s, act = self.state, self.active
         loc = self._local()
+        arrays = self._per_disk()
         self.slots = {name: _to_slots(name, np.concatenate(
-            [getattr(s, name), _to_state(name, self._glued[name])[act]])[loc])
+            [arrays[name], _to_state(name, self._glued[name])[act]])[loc])
             for name in SLOT_ARRAYS}
         zeros = np.zeros((act.size, 3))
         self.whist = np.ascontiguousarray(self.model.history_from_state(
-            {c: np.concatenate([getattr(s, a), zeros])[loc].T
-             for c, a in WALL_HISTORY.items()}).T)
+            {c: np.concatenate([a, zeros])[loc].T for c, a in s.wall_history.items()},
+            3 * loc.size).T)
         self._inverse_masses()
 
     def _push(self):
@@ -386,28 +407,28 @@ class Simulation:
         if self.n_glued:
             self._push_glued()
             return
-        for name in SLOT_ARRAYS:
-            getattr(s, name)[order] = _to_state(name, self.slots[name])
+        for name, a in self._per_disk().items():
+            a[order] = _to_state(name, self.slots[name])
         for c, col in self.model.history_to_state(self.whist.T).items():
-            getattr(s, WALL_HISTORY[c])[order] = col.reshape(3, -1).T
+            s.wall_history[c][order] = col.reshape(3, -1).T
 
     def _push_glued(self):
         """_push with the glued floor: the mobile disks to the State; of the glued disks only
         their share of the stored energy is kept."""
         s, n = self.state, self.state.n
         loc = self._local()
-        for name in SLOT_ARRAYS:
+        for name, a in self._per_disk().items():
             slot = _to_state(name, self.slots[name])
             full = np.empty_like(slot)
             full[loc] = slot
-            getattr(s, name)[:] = full[:n]
+            a[:] = full[:n]
             if name == "elastic":
                 self._glued["elastic"] = np.zeros(self.n_glued)
                 self._glued["elastic"][self.active] = full[n:]
         for c, hist in self.model.history_to_state(self.whist.T).items():
             full = np.empty((self.ids.size, 3))
             full[loc] = hist.reshape(3, -1).T
-            getattr(s, WALL_HISTORY[c])[:] = full[:n]
+            s.wall_history[c][:] = full[:n]
 
     def _reorder(self):
         """Sort the slots by linked cell (locality); results do not depend on it."""
@@ -509,15 +530,11 @@ class Simulation:
         return keys[order], rows[order]
 
     def contact_history(self) -> tuple[np.ndarray, dict]:
-        """Live disk-disk contacts: (keys, {history column: values}), sorted by key (keys from
-        ids, so the rows do not depend on the slot order); a column the model lacks is 0."""
+        """Live disk-disk contacts: (keys [K], {history column: values [K]} of every column of
+        the model), sorted by key (keys from ids, so the rows do not depend on the slot
+        order)."""
         keys, rows = self._live_rows()
         return keys, self.model.history_to_state(rows)
-
-    def contact_rows(self):
-        """Live disk-disk contacts as (keys, xi, dmax) rows (see contact_history)."""
-        keys, cols = self.contact_history()
-        return keys, cols["xi"], cols["delta_max"]
 
     @property
     def n_pairs(self) -> int:
@@ -538,7 +555,7 @@ class Simulation:
         walls = Walls(side_walls=bool(s.side_walls), half_width=float(s.half_width),
                       floor_reach=self._floor_reach())
         books = Books(rec=self._rec.reshape(-1), own=self._own.reshape(-1),
-                      diss_n=d["diss_hyst"], diss_t=d["diss_fric"], diss_r=d["diss_roll"])
+                      diss_n=d["diss_n"], diss_t=d["diss_t"], diss_r=d["diss_r"])
         return disks, self._lists, hist, walls, books
 
     def _floor_reach(self) -> int:
@@ -618,9 +635,8 @@ class Simulation:
         s = self.state
         s.side_walls = on
         if not on:
-            s.wall_xi[:, 1:] = 0.0
-            s.wall_dmax[:, 1:] = 0.0
-            s.wall_phi[:, 1:] = 0.0
+            for a in s.wall_history.values():
+                a[:, 1:] = 0.0
         self.compute_forces(advance_history=False)
 
     # -- observables -------------------------------------------------------------------
@@ -635,17 +651,17 @@ class Simulation:
                 kinetic=float(0.5 * np.sum(s.mass * np.sum(s.vel ** 2, axis=1))),
                 rotational=float(0.5 * np.sum(s.inertia * s.omega ** 2)),
                 elastic=float(np.sum(s.elastic)) + self.glued_elastic,
-                dissipated_hysteresis=float(np.sum(s.diss_hyst)),
-                dissipated_friction=float(np.sum(s.diss_fric)),
-            dissipated_rolling=float(np.sum(s.diss_roll)))
+                dissipated=self._losses())
         return Energies(
             potential=float(np.sum(s.mass * g * s.pos[:, 1])),
             kinetic=float(0.5 * np.sum(s.mass * np.sum(s.vel ** 2, axis=1))),
             rotational=float(0.5 * np.sum(s.inertia * s.omega ** 2)),
             elastic=float(np.sum(s.elastic)),
-            dissipated_hysteresis=float(np.sum(s.diss_hyst)),
-            dissipated_friction=float(np.sum(s.diss_fric)),
-            dissipated_rolling=float(np.sum(s.diss_roll)))
+            dissipated=self._losses())
+
+    def _losses(self) -> dict:
+        """{loss role: the sum of its channel over the mobile disks (m g d)}."""
+        return {role: float(np.sum(a)) for role, a in self.state.losses.items()}
 
     def max_overlap(self) -> tuple[float, int, int]:
         """Deepest overlap of any live contact during its life (delta_max), as a fraction of
@@ -665,7 +681,7 @@ class Simulation:
             frac = pdm / np.minimum(radius[pi], radius[pj])
             k = int(np.argmax(frac))
             best, bi, bj = float(frac[k]), int(self.ids[pi[k]]), int(self.ids[pj[k]])
-        walls = s.wall_dmax if "delta_max" in self.model.history_names else \
+        walls = s.wall_history["delta_max"] if "delta_max" in s.wall_history else \
             wall_overlaps(s.pos, s.radius, s.side_walls, s.half_width)   # a law without it: now
         wall = walls.max(axis=1) / s.radius
         k = int(np.argmax(wall))
@@ -696,6 +712,5 @@ class Simulation:
         mobile = self.ids < st.n
         st.ref_pos = np.empty((st.n, 2))
         st.ref_pos[self.ids[mobile]] = self.ref_pos[:, mobile].T
-        for c, a in CONTACT_HISTORY.items():
-            setattr(st, a, cols[c])
+        st.contact_history = cols
         return st

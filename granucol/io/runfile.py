@@ -10,13 +10,25 @@ Layout (lengths in d, times t* = t sqrt(g/d), masses in m, energies in m g d):
   particles/all/source_id     [N] (a collapse from a LAMMPS dump only): each disk's id in the
                               dump, whose disks the run numbers in cell order (pipeline/packing.py)
   observables/<energy>        step, time, value [F]: potential_energy, kinetic_energy,
-                              rotational_energy, elastic_energy, dissipated_hysteresis,
-                              dissipated_friction, dissipated_rolling (the last absent
-                              from files written before rolling resistance: read as zeros)
+                              rotational_energy, elastic_energy and dissipated_<role> for
+                              each loss channel of the model (kernels/model.py: the default
+                              model's dissipated_hysteresis, dissipated_friction,
+                              dissipated_rolling; hooke's dissipated_damping in place of the
+                              first). Files written before the loss roles hold the normal
+                              law's loss as dissipated_hysteresis, whatever the law (read
+                              under its role), and files written before rolling resistance
+                              no dissipated_rolling (read as zeros)
   parameters/                 config (the TOML text) and every derived parameter as attributes
-  granucol/                   format, stage, results as attributes; state/ the last state
-                              (with a glued floor also state/glued_pos [G, 2], glued_radius [G]:
-                              its fixed disks, which particles/all does not hold);
+  granucol/                   format, stage, results as attributes; state/ the last state:
+                              the State's arrays (pos, vel, ..., contact_keys [K]) and its
+                              named blocks as groups, contact_history/<column> [K],
+                              wall_history/<column> [N, 3], losses/<role> [N] (files written
+                              before hold them as contact_dmax, contact_xi, contact_phi,
+                              wall_dmax, wall_xi, wall_phi, diss_hyst, diss_fric, diss_roll:
+                              read as the columns delta_max, xi, phi and the roles of the
+                              normal, tangential and rolling law); with a glued floor also
+                              state/glued_pos [G, 2], glued_radius [G]: its fixed disks, which
+                              particles/all does not hold;
                               log: the stage's messages and progress lines (one string)
 The H5MD metadata strings (author, creator, box boundary) are fixed-length, as H5MD 1.1
 requires.
@@ -47,16 +59,42 @@ import numpy as np
 from granucol import __version__
 from granucol.errors import GranucolError
 from granucol.core.simulation import Energies, State
+from granucol.kernels.model import model_of
 from granucol.io.diskwrite import hdf5_write_guard
 
 FORMAT = 2
 READ_FORMATS = (1, 2)   # formats this version reads
 LIBVER = ("v110", "v110")   # HDF5 1.10 file structures: checksummed metadata
-ENERGY_NAMES = ("potential_energy", "kinetic_energy", "rotational_energy", "elastic_energy",
-                "dissipated_hysteresis", "dissipated_friction", "dissipated_rolling")
-_ENERGY_FIELDS = ("potential", "kinetic", "rotational", "elastic", "dissipated_hysteresis",
-                  "dissipated_friction", "dissipated_rolling")
+BASE_ENERGIES = ("potential_energy", "kinetic_energy", "rotational_energy", "elastic_energy")
+_BASE_FIELDS = ("potential", "kinetic", "rotational", "elastic")   # of Energies
+LOSS_PREFIX = "dissipated_"        # the series of loss role r: dissipated_<r>
 OPTIONAL_ENERGIES = ("dissipated_rolling",)   # added with rolling resistance
+# files written before the loss roles: the normal law's loss under this name, whatever the law
+LEGACY_NORMAL_LOSS = "dissipated_hysteresis"
+# the State's history block and losses in files written before they were named blocks:
+# dataset -> (block, column), or (block, i) for the loss of the i-th law (normal, tangential,
+# rolling) of the file's model
+LEGACY_STATE = {"contact_dmax": ("contact_history", "delta_max"),
+                "contact_xi": ("contact_history", "xi"), "contact_phi": ("contact_history", "phi"),
+                "wall_dmax": ("wall_history", "delta_max"), "wall_xi": ("wall_history", "xi"),
+                "wall_phi": ("wall_history", "phi"), "diss_hyst": ("losses", 0),
+                "diss_fric": ("losses", 1), "diss_roll": ("losses", 2)}
+DEFAULT_ROLES = ("hysteresis", "friction", "rolling")   # of the default model
+
+
+def energy_names(roles) -> tuple:
+    """The energy series of a run whose model has the loss roles ``roles``."""
+    return BASE_ENERGIES + tuple(LOSS_PREFIX + r for r in roles)
+
+
+def loss_roles_of(parameters: dict) -> tuple:
+    """The loss roles (normal, tangential, rolling law's) of the model of a run file's
+    parameters; the default model's where a law is not registered in this process."""
+    from types import SimpleNamespace
+    try:
+        return model_of(SimpleNamespace(**parameters)).loss_roles
+    except ValueError:
+        return DEFAULT_ROLES
 
 
 def partial_path(path: Path) -> Path:
@@ -125,6 +163,7 @@ class RunWriter:
     def __init__(self, path: Path, stage: str, config_text: str, parameters: dict,
                  state: State, source_ids=None):
         self.path = Path(path)
+        self.roles = tuple(state.losses)   # a Simulation's state: its model's loss roles
         self.tmp = partial_path(self.path)
         self.tmp.parent.mkdir(parents=True, exist_ok=True)
         self.tmp.unlink(missing_ok=True)   # a dead run's: the output's lock is ours (lock.py)
@@ -152,7 +191,7 @@ class RunWriter:
             _data(part, "source_id", np.asarray(source_ids, dtype=np.int64)).attrs["description"] = \
                 "each disk's id in the packing file the run started from"
         obs = f.create_group("observables")
-        for name in ENERGY_NAMES:
+        for name in energy_names(self.roles):
             _series(obs, name, (), unit="m g d")
         prm = f.create_group("parameters")
         prm.create_dataset("config", data=config_text)
@@ -166,12 +205,14 @@ class RunWriter:
         self._bind()
 
     @classmethod
-    def reopen(cls, source: Path, path: Path, config_text: str) -> "RunWriter":
+    def reopen(cls, source: Path, path: Path, config_text: str, roles: tuple) -> "RunWriter":
         """Continue a run from a checkpoint file ``source``: copy it to '<path>.partial' and
         open that for appending (the checkpoint group is dropped from the copy, and the
-        config text is the one the run goes on with)."""
+        config text is the one the run goes on with); ``roles``: the loss roles of the
+        run's model (Simulation.model.loss_roles)."""
         self = cls.__new__(cls)
         self.path = Path(path)
+        self.roles = tuple(roles)
         self.tmp = partial_path(self.path)
         self.tmp.unlink(missing_ok=True)
         copy_new(source, self.tmp)
@@ -191,17 +232,21 @@ class RunWriter:
         self.velocity = part["velocity"]
         self.angular_velocity = part["angular_velocity"]
         obs = self.f["observables"]
-        for name in OPTIONAL_ENERGIES:      # a checkpoint written before the series existed
+        names = energy_names(self.roles)
+        legacy = _legacy_normal_loss(obs, self.roles)
+        if legacy:      # a checkpoint written before the loss roles: its series renamed
+            obs.move(LEGACY_NORMAL_LOSS, legacy)
+        for name in names:      # a checkpoint written before the series existed: zeros
             if name not in obs:
                 g = _series(obs, name, (), unit="m g d")
                 for key in ("step", "time"):
                     g[key].resize(obs["potential_energy/step"].shape[0], axis=0)
                     g[key][:] = obs[f"potential_energy/{key}"][()]
                 g["value"].resize(g["step"].shape[0], axis=0)
-        self.energy = {name: obs[name] for name in ENERGY_NAMES}
+        self.energy = {name: obs[name] for name in names}
         self._frame_series = [tuple(g[k] for k in ("step", "time", "value")) for g in
                               [self.position, self.velocity, self.angular_velocity]
-                              + [self.energy[name] for name in ENERGY_NAMES]]
+                              + [self.energy[name] for name in names]]
         self._frames = int(self.position["step"].shape[0])
 
     @property
@@ -219,7 +264,8 @@ class RunWriter:
     def append_frame(self, state: State, energies: Energies):
         """One trajectory frame and one row of every energy."""
         n = self._frames
-        values = [state.pos, state.vel, state.omega] + [getattr(energies, f) for f in _ENERGY_FIELDS]
+        values = ([state.pos, state.vel, state.omega] + [getattr(energies, f) for f in _BASE_FIELDS]
+                  + [energies.dissipated[r] for r in self.roles])
         for datasets, value in zip(self._frame_series, values):
             _append(datasets, n, state.step, state.time, value)
         self._frames = n + 1
@@ -377,12 +423,29 @@ def _author() -> str:
         return "unknown"
 
 
+def _legacy_normal_loss(obs, roles):
+    """The name under which the normal law's loss series of a file written before the loss
+    roles (LEGACY_NORMAL_LOSS) is read: dissipated_<the normal law's role> (obs: a group or a
+    dict of series, roles the model's loss roles); None for a file of the current layout or
+    a normal law whose role is hysteresis."""
+    name = LOSS_PREFIX + roles[0]
+    if name in obs or LEGACY_NORMAL_LOSS not in obs or LEGACY_NORMAL_LOSS in energy_names(roles):
+        return None
+    return name
+
+
 def write_state(group, state: State):
+    """The State as the group ``state`` of ``group`` (replacing one there): its arrays as
+    datasets, its named blocks (State.BLOCKS) as groups of one dataset per name."""
     if "state" in group:
         del group["state"]
     s = group.create_group("state")
     for name in State.ARRAYS:
         _data(s, name, getattr(state, name))
+    for block in State.BLOCKS:
+        g = s.create_group(block)
+        for name, values in getattr(state, block).items():
+            _data(g, name, values)
     s.attrs["side_walls"] = bool(state.side_walls)
     s.attrs["half_width"] = float(state.half_width)
     s.attrs["step"] = int(state.step)
@@ -396,9 +459,17 @@ def write_state(group, state: State):
         s.attrs["floor_top"] = float(state.floor_top)
 
 
-def read_state(group) -> State:
+def read_state(group, roles=DEFAULT_ROLES) -> State:
+    """The State of the group ``state`` of ``group``; ``roles``: the loss roles of the file's
+    model, under which a file written before the named blocks has its losses read
+    (LEGACY_STATE)."""
     s = group["state"]
-    kw = {name: s[name][()] for name in State.ARRAYS if name in s or name not in State.OPTIONAL}
+    kw = {name: s[name][()] for name in State.ARRAYS}
+    for block in State.BLOCKS:
+        kw[block] = {name: ds[()] for name, ds in s[block].items()} if block in s else {}
+    for name, (block, column) in LEGACY_STATE.items():
+        if name in s:
+            kw[block][roles[column] if block == "losses" else column] = s[name][()]
     if "ref_pos" in s:
         kw["ref_pos"] = s["ref_pos"][()]
     if "glued_pos" in s:
@@ -488,14 +559,13 @@ class RunFile:
             want[f"observables/{k}/value"] = (frames,)
         g = self._state_group()
         k = g["state/contact_keys"].shape if "state/contact_keys" in g else None
-        for name in State.ARRAYS:
-            if name in State.OPTIONAL and f"state/{name}" not in g:
-                continue
-            shape = (n, 2) if name in ("pos", "vel", "force") else (n, 3) if name.startswith("wall_") \
-                else k if name.startswith("contact_") else (n,)
-            want[f"{g.name}/state/{name}"] = shape
-        if f"{g.name}/state/ref_pos" in f:
-            want[f"{g.name}/state/ref_pos"] = (n, 2)
+        stored = []     # the state's datasets (those of its blocks as block/name)
+        if "state" in g:
+            g["state"].visititems(lambda name, obj: stored.append(name)
+                                  if isinstance(obj, h5py.Dataset) else None)
+        for name in set(State.ARRAYS) | set(stored):
+            if not name.startswith("glued_"):
+                want[f"{g.name}/state/{name}"] = _state_shape(name, n, k)
         if f"{g.name}/state/glued_pos" in f:
             n_glued = f[f"{g.name}/state/glued_radius"].shape[0]
             want[f"{g.name}/state/glued_pos"] = (n_glued, 2)
@@ -566,10 +636,15 @@ class RunFile:
         """y_top (d): the height every reported height is measured from (0: flat floor)."""
         return float(self.parameters.get("floor_top", 0.0))
 
+    @property
+    def loss_roles(self) -> tuple:
+        """The loss roles of the run's model (loss_roles_of its parameters)."""
+        return loss_roles_of(self.parameters)
+
     def state(self) -> State:
         """The final state (of a checkpoint: the state at the checkpoint)."""
         try:
-            return read_state(self._state_group())
+            return read_state(self._state_group(), self.loss_roles)
         except Exception as exc:  # noqa: BLE001 - KeyError, OSError, ValueError from h5py
             raise GranucolError(f"{self.path}: damaged state ({_short(exc)})") from None
 
@@ -594,10 +669,14 @@ class RunFile:
 
     def state_digest(self) -> str:
         """SHA-256 of the final state (of a checkpoint: its state), every array of it by name
-        in file order: two runs that end bit for bit alike have the same digest."""
+        (a block's as block/name) in file order: two runs that end bit for bit alike have the
+        same digest (files written before the named blocks name their arrays otherwise:
+        LEGACY_STATE)."""
         h = hashlib.sha256()
         s = self._state_group()["state"]
-        for name in sorted(s):
+        names = []
+        s.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+        for name in sorted(names):
             h.update(name.encode())
             h.update(np.ascontiguousarray(s[name][()]).tobytes())
         return h.hexdigest()
@@ -614,17 +693,32 @@ class RunFile:
             raise GranucolError(f"{self.path}: damaged file (the time breakdown does not read)") from None
 
     def energies(self) -> dict:
-        """{'time': [F], name: [F] ...} of every energy series (m g d)."""
+        """{'time': [F], name: [F] ...} of every energy series (m g d): BASE_ENERGIES, then
+        dissipated_<role> of each loss role of the run's model in the order of its laws (of a
+        file written before the loss roles: its LEGACY_NORMAL_LOSS under the normal law's
+        role; OPTIONAL_ENERGIES that it lacks as zeros), then any other loss series it holds."""
         obs = self.f["observables"]
-        out = {"time": obs[ENERGY_NAMES[0]]["time"][()]}
-        for name in ENERGY_NAMES:
-            out[name] = obs[name]["value"][()] if name in obs else np.zeros(out["time"].size)
+        out = {"time": obs[BASE_ENERGIES[0]]["time"][()]}
+        for name in BASE_ENERGIES:
+            out[name] = obs[name]["value"][()]
+        stored = {name: obs[name]["value"][()] for name in self._energy_names()[len(BASE_ENERGIES):]}
+        roles = self.loss_roles
+        legacy = _legacy_normal_loss(stored, roles)
+        if legacy:
+            stored[legacy] = stored.pop(LEGACY_NORMAL_LOSS)
+        for name in energy_names(roles)[len(BASE_ENERGIES):]:
+            if name in stored:
+                out[name] = stored.pop(name)
+            elif name in OPTIONAL_ENERGIES:
+                out[name] = np.zeros(out["time"].size)
+        out.update(stored)
         return out
 
     def _energy_names(self) -> tuple:
-        """The energy series this file must hold (an older file lacks OPTIONAL_ENERGIES)."""
+        """The energy series this file holds: BASE_ENERGIES, which it must, and its loss
+        series (dissipated_*, in file order)."""
         obs = self.f["observables"]
-        return tuple(k for k in ENERGY_NAMES if k in obs or k not in OPTIONAL_ENERGIES)
+        return BASE_ENERGIES + tuple(k for k in obs if k.startswith(LOSS_PREFIX))
 
     def frame_times(self) -> np.ndarray:
         return self.f["particles/all/position/time"][()]
@@ -634,6 +728,19 @@ class RunFile:
         return {"time": float(p["position/time"][index]), "pos": p["position/value"][index],
                 "vel": p["velocity/value"][index], "omega": p["angular_velocity/value"][index],
                 "radius": p["radius"][()], "stripe": p["stripe"][()], "mass": p["mass"][()]}
+
+
+def _state_shape(name: str, n: int, k) -> tuple:
+    """The shape a dataset of a stored State must have (name as in the state group; k the
+    shape of contact_keys): [N, 2] vectors, [K] disk-disk rows (contact_*), [N, 3] wall
+    history (wall_*), else [N]."""
+    if name in ("pos", "vel", "force", "ref_pos"):
+        return (n, 2)
+    if name.startswith("contact_"):
+        return k
+    if name.startswith("wall_"):
+        return (n, 3)
+    return (n,)
 
 
 def _not_hdf5(path: Path, exc) -> str:

@@ -4,7 +4,7 @@ Modules (each opens with what it owns, its inputs and outputs):
     model           ContactModel: one normal, one tangential and one rolling law; the registry
                     of laws (register adds one), the packed parameter array with named
                     indices, the history block hist[H, P] (H = 2, or 3 with a rolling law; P
-                    pairs) and its map onto a State
+                    pairs), the names of its history columns and loss roles
     walton_braun    normal law: hysteretic linear spring (the default)
     hooke           normal law: linear spring-dashpot, as LAMMPS gran/hooke/history
     cundall_strack  tangential law: linear spring and Coulomb slider (the default)
@@ -29,7 +29,8 @@ A law is a module; what it declares (model.REQUIRED lists it by kind):
                     and TANGENTIAL_DEFAULT
     check(cfg)      its cross-checks of a config (a list of error messages)
     PARAMETERS, parameters(p)   the names and values of its packed parameters
-    HISTORY, LOSS   its history column (at most one) and its loss channel
+    HISTORY, LOSS   the name of its history column (at most one) and of its loss channel's
+                    role: the keys of a State's history block and losses (model.py)
     make(P)         its kernel functions (load, force or torque, stored), parameters at prm[P:]
     (a rolling law also ACTIVE; the flags MARKS_CONTACT and UNLOADED_ZERO are optional: model.py)
 A new law is a new module registered with model.register(kind, module) (the built-in laws are

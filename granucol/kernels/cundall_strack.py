@@ -1,8 +1,8 @@
 """Tangential law: Cundall & Strack (Geotechnique 29, 47, 1979) spring and Coulomb slider.
 
 Owns: the tangential force of a contact, its history column ``xi`` (the spring's elongation, a
-length along the contact tangent t) and its loss channel (the friction work, booked into the
-tangential-law slot ``diss_fric`` of a State).
+length along the contact tangent t) and its loss channel (the friction work, its role
+``friction``: State.losses["friction"]).
 
 The spring grows by the relative tangential displacement of the step, xi += v_t dt; the trial
 force kT xi is capped at mu F_n by shortening the spring (sliding). Friction work is booked as

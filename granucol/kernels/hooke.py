@@ -2,8 +2,8 @@
 hooke/history) documents it.
 
 Owns: the normal force of a contact from its overlap and approach speed, and its loss channel
-(the work of the dashpot, booked into the normal-law slot ``diss_hyst`` of a State). No
-history column.
+(the work of the dashpot, its role ``damping``: State.losses["damping"], the run files'
+dissipated_damping). No history column.
 
     F_n = kn delta + m_eff gamma_n v_n
 with v_n the normal approach speed (> 0 closing) and m_eff = m_i m_j/(m_i + m_j) (m_i against a

@@ -2,8 +2,8 @@
 documents its tangential force.
 
 Owns: the tangential force of a contact, its history column ``xi`` (the tangential
-displacement, a length along t) and its loss channel (friction and dashpot work, booked into
-the tangential-law slot ``diss_fric`` of a State).
+displacement, a length along t) and its loss channel (friction and dashpot work, its role
+``friction``: State.losses["friction"]).
 
     F_t = kt xi + m_eff gamma_t v_t,   xi += v_t dt,
 capped at mu |F_n| (F_n the total normal force, dashpot included); when capped, xi is reset so

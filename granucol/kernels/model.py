@@ -1,8 +1,7 @@
 """A contact model: one normal law, one tangential law and one rolling law, composed.
 
 Owns: the registry of laws (register adds a module), the layout of the packed parameter array
-and of the history block, and the map between a law's history columns and the arrays of a
-State.
+and of the history block, and the names of the model's history columns and loss channels.
 
 Each law is a module (walton_braun, hooke, cundall_strack, ...) that declares what REQUIRED
 lists (kernels/__init__.py says what each means): among them derive(cfg), its fields of the
@@ -30,12 +29,20 @@ The same model, with the same functions, evaluates disk-disk pairs and
 disk-wall contacts (the floor and the two side walls; their history is whist[H, 3 N], column
 w N + i for disk i and wall w = FLOOR, LEFT, RIGHT).
 
-Loss channels: the normal law's loss is booked into a State's ``diss_hyst``, the
-tangential law's into ``diss_fric`` and the rolling law's into ``diss_roll`` (for walton_braun,
-cundall_strack and rolling_spring the hysteresis loss, the friction work and the rolling work).
-History columns map onto a State's arrays by name (STATE_HISTORY): ``delta_max`` ->
-contact_dmax / wall_dmax, ``xi`` -> contact_xi / wall_xi, ``phi`` -> contact_phi / wall_phi (a
-law with another history column needs a State array for it).
+The State's books by name (core/simulation.py): its history block holds one array per history
+column of the model, named by the laws' HISTORY (State.contact_history {name: [K]} for the
+disk-disk rows, State.wall_history {name: [N, 3]} for the walls), and its losses one array [N]
+per loss channel, named by the laws' LOSS (State.losses {role: [N]}): a law with a new history
+column or a new loss role needs nothing outside its module and its registration. The roles of
+the built-in laws:
+    hysteresis  walton_braun: the area of the loading-unloading cycle (the default normal law)
+    damping     hooke: the work of the viscous dashpot
+    friction    cundall_strack, linear_history: the work of the Coulomb slider (and of
+                linear_history's tangential dashpot)
+    rolling     rolling_spring: the work of the capped rolling spring (no_rolling books none:
+                its channel stays zero)
+The run files keep an energy series ``dissipated_<role>`` per role (io/runfile.py), so the
+default model's are dissipated_hysteresis, dissipated_friction and dissipated_rolling.
 """
 from __future__ import annotations
 
@@ -60,10 +67,6 @@ REQUIRED = {"normal": ("NAME", "CONFIG_KEYS", "TANGENTIAL_DEFAULT", "PARAMETERS"
 # global entries of the packed parameter array
 GLOBAL = ("dt", "gravity", "mu", "mu_wall", "h_open", "h_close", "quarter_skin2")
 DT, GRAVITY, MU, MU_WALL, H_OPEN, H_CLOSE, QUARTER_SKIN2 = range(len(GLOBAL))
-
-# history column name -> (State array of disk-disk rows, State array [N, 3] of wall history)
-STATE_HISTORY = {"delta_max": ("contact_dmax", "wall_dmax"), "xi": ("contact_xi", "wall_xi"),
-                 "phi": ("contact_phi", "wall_phi")}
 
 
 def law_module(kind: str, name: str):
@@ -143,26 +146,34 @@ class ContactModel:
         assert out.size == len(self.parameter_names)
         return out
 
+    @property
+    def history_columns(self) -> tuple:
+        """The names of the model's history columns, in slot order (the laws' HISTORY; a law
+        without history has none): the keys of a State's contact_history and wall_history."""
+        return tuple(name for name in self.history_names if name is not None)
+
+    @property
+    def loss_roles(self) -> tuple:
+        """The names of the loss channels (normal, tangential, rolling law's LOSS): the keys
+        of a State's losses, in the order of the kernels' books (diss_n, diss_t, diss_r)."""
+        return tuple(law.LOSS for law in self.laws)
+
     # -- history <-> State -----------------------------------------------------------------
-    def history_from_state(self, columns: dict) -> np.ndarray:
-        """Rows [K, H] from a State's per-contact (or per-wall, flattened) arrays, given by
-        history column name (``{"xi": ..., "delta_max": ..., "phi": ...}``, each [K])."""
-        k = np.asarray(next(iter(columns.values()))).size
+    def history_from_state(self, columns: dict, k: int) -> np.ndarray:
+        """Rows [K, H] from a State's history block ({column name: array}, each K values
+        when flattened: [K] disk-disk rows, or a wall block [3, N] with K = 3 N); a column of
+        the model that ``columns`` lacks reads as zeros."""
         out = np.zeros((k, self.width))
         for c, name in enumerate(self.history_names):
-            if name is not None:
+            if name is not None and name in columns:
                 out[:, c] = np.asarray(columns[name]).ravel()
         return out
 
     def history_to_state(self, rows: np.ndarray) -> dict:
-        """{history column name: array [K]} for every name of STATE_HISTORY, from rows [K, H];
-        a column the model lacks is zero."""
-        res = {name: np.zeros(rows.shape[0]) for name in STATE_HISTORY}
-        for c, name in enumerate(self.history_names):
-            if name is not None:
-                res[name] = rows[:, c].copy()
-        return res
-
+        """{column name: array [K]} of every history column of the model (history_columns),
+        from rows [K, H]."""
+        return {name: rows[:, c].copy() for c, name in enumerate(self.history_names)
+                if name is not None}
 
 def model_of(params) -> ContactModel:
     """The ContactModel of ModelParameters (its normal_law and tangential_law; the rolling

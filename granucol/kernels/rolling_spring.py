@@ -2,7 +2,7 @@
 269, 2011, their type C without its damper; the stiffness of LIGGGHTS ``epsd2``), in 2D.
 
 Owns: the rolling couple of a contact, its history column ``phi`` (the rolling spring's angle,
-radians) and its loss channel (the rolling work, booked into ``diss_roll`` of a State).
+radians) and its loss channel (the rolling work, its role ``rolling``: State.losses["rolling"]).
 The reasoning behind each choice is in docs/rolling_resistance.md (sections 2.1-2.5).
 
 In 2D every rotation is about z, so the whole relative rotation of two disks is rolling:

@@ -1,7 +1,7 @@
 """Normal law: Walton & Braun (J. Rheol. 30, 949, 1986) hysteretic linear spring.
 
 Owns: the normal force of a contact from its overlap, its history column ``delta_max`` and its
-loss channel (the hysteresis loss, booked into the normal-law slot ``diss_hyst`` of a State).
+loss channel (the hysteresis loss, its role ``hysteresis``: State.losses["hysteresis"]).
 
 Loading along F = kL delta (delta_max grows with delta), unloading and reloading along
 F = kU (delta - delta0), delta0 = delta_max (1 - kL/kU); never attractive. Written compactly as

@@ -68,11 +68,13 @@ def grow(state: State, pos: np.ndarray, radius: np.ndarray, stripe: int) -> Stat
     anew (forces_valid False), the lists built where the disks are (ref_pos None)."""
     n, b, g = state.n, radius.size, state.n_glued
     add = State.at_rest(pos, radius, half_width=state.half_width, side_walls=state.side_walls)
-    kw = {}
+    kw = {"contact_history": {c: a.copy() for c, a in state.contact_history.items()},
+          "wall_history": {c: np.concatenate([a, np.zeros((b, 3))])
+                           for c, a in state.wall_history.items()},
+          "losses": {r: np.concatenate([a, np.zeros(b)]) for r, a in state.losses.items()}}
     for name in State.ARRAYS:
         old = getattr(state, name)
-        if name.startswith("contact_"):
-            kw[name] = old.copy()
+        if name == "contact_keys":
             continue
         new = getattr(add, name)
         if name == "stripe":

@@ -63,8 +63,9 @@ from granucol.core.floor import floor_record, row_for
 from granucol.core.model import MAX_OVERLAP, column_geometry, model_parameters, si_scales
 from granucol.core.progress import Reporter
 from granucol.core.timing import Timer, breakdown, format_breakdown
-from granucol.io.runfile import ENERGY_NAMES, RunFile, RunWriter, damage, kind_of, set_aside
-from granucol.core.simulation import Simulation, State, estimated_bytes, estimated_pairs
+from granucol.io.runfile import BASE_ENERGIES, RunFile, RunWriter, damage, kind_of, set_aside
+from granucol.core.simulation import LOSS_SLOTS, Simulation, State, estimated_bytes, estimated_pairs
+from granucol.kernels.model import model_of
 
 ENERGY_MARGIN = 0.05   # fraction of the energy above the floor that kinetic energy may exceed
 
@@ -171,7 +172,7 @@ def _check_resources(cfg: Config, n: int, out: Path, prefix: str, interval: floa
             f"than the {have / 1e9:.3g} GB available; use a skin of a fraction of a disk (default {Config().run.neighbor_skin:g}) "
             f"or fewer disks")
     frames = math.floor(max_time / interval) + 2
-    size = frames * (FRAME_SERIES * 8.0 * n + len(ENERGY_NAMES) * 24.0)
+    size = frames * (FRAME_SERIES * 8.0 * n + (len(BASE_ENERGIES) + len(LOSS_SLOTS)) * 24.0)
     try:
         free = float(shutil.disk_usage(out.parent if out.parent.exists() else Path.cwd()).free)
     except OSError:
@@ -388,6 +389,13 @@ def _check_finished(out: Path, ses):
         os.replace(out, damaged)
         raise SimulationError(f"the finished run file does not pass its checks ({exc}); moved to "
                               f"{damaged}") from None
+
+
+def _clear_contact_losses(state: State, model):
+    """Zero the losses of the normal and the tangential law (a collapse books its own from
+    the release on; the rolling law's channel is left as it is)."""
+    for role in model.loss_roles[:2]:
+        state.losses[role][:] = 0.0
 
 
 def _warn(cfg: Config, rep: Reporter):
@@ -648,8 +656,9 @@ class _Collapse(_Stage):
             self.rep.message(self.packing.describe())
         state.step, state.time = 0, 0.0
         state.ref_pos = None   # the collapse builds its lists where the disks are
-        state.diss_hyst[:] = 0.0
-        state.diss_fric[:] = 0.0
+        model = model_of(params)
+        state.adopt(model.history_columns, model.loss_roles)
+        _clear_contact_losses(state, model)
         self.glued_radius = state.glued_radius
         return state, ResumeState(dep=None, time=0.0)
 
@@ -659,8 +668,7 @@ class _Collapse(_Stage):
 
     def arm(self, sim, memo):
         sim.set_side_walls(False)
-        sim.state.diss_hyst[:] = 0.0   # the wall springs' stored energy is not a loss of the collapse
-        sim.state.diss_fric[:] = 0.0
+        _clear_contact_losses(sim.state, sim.model)   # the wall springs' stored energy is not a loss of the collapse
         memo.e_start_potential = sim.energies().potential
 
     def derived(self, params, n):
@@ -797,7 +805,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         with _Signals() as sigs:
             ses.signals = sigs
             if resumed:
-                run.writer = RunWriter.reopen(resumed.path, out, cfg.text)
+                run.writer = RunWriter.reopen(resumed.path, out, cfg.text, sim.model.loss_roles)
             else:
                 run.writer = RunWriter(out, stage.file_stage, cfg.text, stage.derived(params, state.n), state,
                                        source_ids=stage.source_ids())
