@@ -4,11 +4,14 @@
 the dashpot's coefficient eta (m / t*) the same for every pair, where hooke's is m_eff gamma_n:
 the two laws agree for the reference pair (two disks of diameter d, m_ref = 1/2), and a pair
 heavier than it rebounds faster here than with hooke. gamma_n from material.restitution as
-hooke.damping gives it. No history; the dashpot's work eta v_n^2 dt is its loss (the normal
-loss channel). Stored energy kn delta^2 / 2.
+hooke.damping gives it. Its history column ``stroke_start`` (d), a name no law of the package
+uses, is the overlap at the end of the last step (0 for a contact that opened since): the
+dashpot's work is booked along the stroke it made this step, eta v_n (delta - stroke_start)
+(m g d; hooke books eta v_n^2 dt), under its loss role ``damping``. Stored energy kn delta^2 / 2.
 
 tests/test_law_registry.py registers it (granucol.kernels.model.register) and runs a collapse
-with it: adding a law needs this module and that call, nothing else.
+with it: adding a law needs this module and that call, nothing else (its history column is
+carried by the State, checkpoints and run files by its name).
 """
 import math
 
@@ -20,7 +23,7 @@ NAME = "constant_dashpot"
 CONFIG_KEYS = ("contact.stiffness", "material.restitution")
 TANGENTIAL_DEFAULT = "cundall_strack"
 PARAMETERS = ("k_n", "eta_n")
-HISTORY = ()
+HISTORY = ("stroke_start",)
 LOSS = "damping"
 
 
@@ -51,7 +54,8 @@ def collision_time(m_eff: float, p) -> float:
 
 def make(P):
     """Kernel functions (load, force, stored) with the parameters at prm[P:]. (The shape of
-    hooke's and of every law's make, kernels/model.py: only the dashpot's form differs.)"""
+    hooke's and of every law's make, kernels/model.py: the dashpot's form and its booking
+    differ.)"""
     K_N, ETA_N = P, P + 1
 
     @njit(inline="always")
@@ -59,10 +63,13 @@ def make(P):
         return (prm[K_N], prm[ETA_N])
 
     @njit(inline="always")
-    def force(delta, v_n, inv_m_sum, dt_slip, c, h):
+    def force(delta, v_n, inv_m_sum, dt_slip, c, start):
+        """(F_n, the dashpot's work along this step's stroke, the overlap now); a first
+        evaluation (dt_slip = 0) books nothing."""
         k_n, eta_n = c
         f_damp = eta_n * v_n
-        return k_n * delta + f_damp, f_damp * v_n * dt_slip, h
+        work = f_damp * (delta - start) if dt_slip > 0.0 else 0.0
+        return k_n * delta + f_damp, work, delta
 
     @njit(inline="always")
     def stored(delta, c, h):

@@ -1,7 +1,10 @@
 """A law is the unit of change: a normal law kept in tests/ (constant_dashpot_law.py) is
-registered through granucol.kernels.model.register and runs a collapse."""
+registered through granucol.kernels.model.register and runs a collapse; its history column,
+of a name of its own, goes through the State, checkpoints and run files by that name."""
 import dataclasses
+import json
 import math
+import shutil
 import types
 
 import numpy as np
@@ -11,11 +14,12 @@ import constant_dashpot_law
 from granucol.core.config import config_from_text
 from granucol.core.model import model_parameters
 from granucol.core.simulation import Simulation, State
+from granucol.io.checkpoint import Checkpointer
+from granucol.io.runfile import RunFile
 from granucol.kernels import model
+from runhelp import assert_same_run, run_here
 
-CONFIG = """
-[column]
-n_particles = 60
+LAWS = """
 [material]
 restitution = 0.5
 friction = 0.4
@@ -23,6 +27,7 @@ friction = 0.4
 normal = "constant_dashpot"
 stiffness = 2e4
 """
+CONFIG = "[column]\nn_particles = 60\n" + LAWS
 
 
 @pytest.fixture
@@ -62,8 +67,8 @@ def test_a_law_from_outside_the_package_runs_a_collapse(registered):
         assert e.dissipated_damping > 0.1 * e0              # the dashpot's work, its loss role
         assert e.dissipated_friction > 0.1 * e0
         errors.append(abs(e.total - e0) / e0)
-    # the balance closes as dt -> 0, at first order (the dashpot's work is booked from the
-    # drift's velocity, as hooke's: kernels/hooke.py); measured 4.2e-2 and 6.8e-3
+    # the balance closes as dt -> 0, at first order (the dashpot's force takes the drift's
+    # velocity, as hooke's: kernels/hooke.py); measured 3.7e-2 and 8.6e-3
     assert errors[1] < 1e-2 and 3.0 < errors[0] / errors[1] < 8.0
 
 
@@ -98,3 +103,69 @@ def test_register_refuses_what_is_no_law_and_a_name_taken():
         model.register("normal", impostor)
     with pytest.raises(ValueError, match="unknown kind"):
         model.register("sideways", constant_dashpot_law)
+
+
+PIPELINE = LAWS + """
+[column]
+aspect_ratio = 2.0
+n_particles = 40
+stripes = 2
+[prepare]
+max_time = 60.0
+rest_kinetic_energy = 1e-5
+output_interval = 100.0
+[run]
+seed = 3
+output = "dash.h5"
+dt_fraction = 0.05
+max_time = 3.0
+output_interval = 1.0
+checkpoint_interval = 1.0
+checkpoint_wall_seconds = 0.0
+arrest_window = 1.0
+arrest_min_deposit = 0.25
+arrest_max_creeping = 1.0
+"""
+COLUMN = constant_dashpot_law.HISTORY[0]     # stroke_start: no law of the package has it
+
+
+def test_the_registered_laws_history_column_is_checkpointed_resumed_and_stored(
+        registered, tmp_path, monkeypatch):
+    """prepare + collapse through the command line (in process), each collapse checkpoint
+    kept aside; the run resumed from the second (t* = 2) ends bit for bit as the uninterrupted
+    run, and the run file holds the law's history column and loss role by their names."""
+    kept = []
+    write = Checkpointer.write
+
+    def write_and_keep(self, *args, **kw):
+        write(self, *args, **kw)
+        if self.stage == "collapse":
+            kept.append(tmp_path / f"collapse_{len(kept)}.checkpoint")
+            shutil.copy(self.path, kept[-1])
+    monkeypatch.setattr(Checkpointer, "write", write_and_keep)
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    for d in (ref, cut):
+        d.mkdir()
+        (d / "dash.toml").write_text(PIPELINE)
+    rc, _, err = run_here(["collapse", ref / "dash.toml", "--quiet"])
+    assert rc == 0, err
+    assert len(kept) >= 2
+    with RunFile(kept[1], checkpoint=True) as ck:
+        st = ck.state()
+        assert ck.checkpoint_attrs["time"] == pytest.approx(2.0, abs=0.01)
+        assert st.contact_history[COLUMN].size and np.any(st.contact_history[COLUMN] > 0)
+        assert np.any(st.wall_history[COLUMN] > 0)           # the floor's contacts
+    shutil.copy(kept[1], cut / "dash.h5.checkpoint")
+    monkeypatch.undo()
+    rc, _, err = run_here(["collapse", cut / "dash.toml", "--resume", "--quiet"])
+    assert rc == 0, err
+    assert_same_run(ref / "dash.h5", cut / "dash.h5")
+    with RunFile(ref / "dash.h5") as run:
+        st = run.state()
+        assert sorted(st.contact_history) == sorted(st.wall_history) == [COLUMN, "xi"]
+        assert sorted(st.losses) == ["damping", "friction", "rolling"]
+        assert "dissipated_damping" in run.energies() and "dissipated_hysteresis" not in run.energies()
+    assert run_here(["info", ref / "dash.h5"])[0] == 0
+    rc, out, _ = run_here(["analyze", ref / "dash.h5", "--json"])
+    energy = json.loads(out)["energy"]
+    assert rc == 0 and energy["dissipated_damping"] > 0 and "dissipated_hysteresis" not in energy
