@@ -5,6 +5,7 @@ import dataclasses
 import json
 import math
 import shutil
+import sys
 import types
 
 import numpy as np
@@ -169,3 +170,22 @@ def test_the_registered_laws_history_column_is_checkpointed_resumed_and_stored(
     rc, out, _ = run_here(["analyze", ref / "dash.h5", "--json"])
     energy = json.loads(out)["energy"]
     assert rc == 0 and energy["dissipated_damping"] > 0 and "dissipated_hysteresis" not in energy
+
+
+def test_two_laws_may_not_share_a_history_column_or_a_loss_role(monkeypatch):
+    """The State keeps one array per name: a normal law that names its history column and its
+    loss as the tangential law does is refused when the model is laid out."""
+    alike = types.ModuleType("alike_law")
+    for a in model.REQUIRED["normal"]:
+        setattr(alike, a, getattr(constant_dashpot_law, a))
+    alike.NAME, alike.HISTORY, alike.LOSS = "alike", ("xi",), "friction"
+    monkeypatch.setitem(sys.modules, "alike_law", alike)
+    model.register("normal", alike)
+    try:
+        m = model.ContactModel("alike", "cundall_strack")
+        with pytest.raises(ValueError, match="history column 'xi' twice"):
+            m.history_columns
+        with pytest.raises(ValueError, match="loss role 'friction' twice"):
+            m.loss_roles
+    finally:
+        model.NORMAL_LAWS.pop("alike")

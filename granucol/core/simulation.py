@@ -263,7 +263,8 @@ class Simulation:
         h_open, h_close = KICKS[params.integrator]
         self.prm = self.model.pack(params, h_open, h_close)
         self._lists = None
-        state.adopt(self.model.history_columns, self.model.loss_roles)
+        self.loss_roles = self.model.loss_roles   # the State's losses of diss_n, diss_t, diss_r
+        state.adopt(self.model.history_columns, self.loss_roles)
         self._pull()
         self._rebuild(state.contact_keys, self.model.history_from_state(
             state.contact_history, state.contact_keys.size), built_at)
@@ -367,7 +368,7 @@ class Simulation:
         LOSS_SLOTS its losses of the model's loss roles (normal, tangential, rolling)."""
         s = self.state
         out = {name: getattr(s, name) for name in SLOT_ARRAYS if name not in LOSS_SLOTS}
-        out.update(zip(LOSS_SLOTS, (s.losses[role] for role in self.model.loss_roles)))
+        out.update(zip(LOSS_SLOTS, (s.losses[role] for role in self.loss_roles)))
         return out
 
     def _pull(self):

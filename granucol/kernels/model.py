@@ -149,14 +149,17 @@ class ContactModel:
     @property
     def history_columns(self) -> tuple:
         """The names of the model's history columns, in slot order (the laws' HISTORY; a law
-        without history has none): the keys of a State's contact_history and wall_history."""
-        return tuple(name for name in self.history_names if name is not None)
+        without history has none): the keys of a State's contact_history and wall_history.
+        ValueError when two laws name a column alike."""
+        return _distinct("history column", self,
+                         tuple(name for name in self.history_names if name is not None))
 
     @property
     def loss_roles(self) -> tuple:
         """The names of the loss channels (normal, tangential, rolling law's LOSS): the keys
-        of a State's losses, in the order of the kernels' books (diss_n, diss_t, diss_r)."""
-        return tuple(law.LOSS for law in self.laws)
+        of a State's losses, in the order of the kernels' books (diss_n, diss_t, diss_r).
+        ValueError when two laws name their loss alike."""
+        return _distinct("loss role", self, tuple(law.LOSS for law in self.laws))
 
     # -- history <-> State -----------------------------------------------------------------
     def history_from_state(self, columns: dict, k: int) -> np.ndarray:
@@ -174,6 +177,15 @@ class ContactModel:
         from rows [K, H]."""
         return {name: rows[:, c].copy() for c, name in enumerate(self.history_names)
                 if name is not None}
+
+def _distinct(what: str, model: ContactModel, names: tuple) -> tuple:
+    """names, when no two are alike (the State keeps one array per name)."""
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ValueError(f"the laws {model.normal}, {model.tangential} and {model.rolling} name "
+                         f"the {what} {', '.join(map(repr, twice))} twice; each needs a name of its own")
+    return names
+
 
 def model_of(params) -> ContactModel:
     """The ContactModel of ModelParameters (its normal_law and tangential_law; the rolling
