@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import TINY_TOML, params
+from conftest import TINY_TOML, contact_rows, params
 from granucol.core.config import load_config
 from granucol.errors import GranucolError
 from granucol.core.model import model_parameters
@@ -51,9 +51,12 @@ def test_a_sleeper_hit_wakes_and_the_books_close():
         asleep_before = st.sleep[0, 0] >= p.sleep_steps
         drop = State.at_rest(np.array([[0.0, 0.5], [0.0, 1.6]]), np.array([0.5, 0.5]),
                              side_walls=False)
-        for name in ("pos", "vel", "omega", "wall_xi", "wall_dmax", "diss_hyst", "diss_fric",
-                     "sleep"):
+        for name in ("pos", "vel", "omega", "sleep"):
             getattr(drop, name)[0] = getattr(st, name)[0]
+        drop.adopt(tuple(st.wall_history), tuple(st.losses))
+        for block in ("wall_history", "losses"):
+            for name, values in getattr(st, block).items():
+                getattr(drop, block)[name][0] = values[0]
         sim = Simulation(drop, p)
         e0 = total_energy(sim)
         woke = False
@@ -93,13 +96,14 @@ SCRIPT = r"""
 import hashlib, json, sys
 import numpy as np
 sys.path.insert(0, {tests!r})
+from conftest import contact_rows
 from test_sleep import SETTLING, settling
 import numba
 sim = settling(SETTLING)
 sim.run(7000)
 st = sim.state
 h = hashlib.sha256()
-for a in (st.pos, st.vel, st.omega, st.force, st.diss_fric, st.diss_hyst, st.sleep, *sim.contact_rows()):
+for a in (st.pos, st.vel, st.omega, st.force, *st.losses.values(), st.sleep, *contact_rows(sim)):
     h.update(np.ascontiguousarray(a).tobytes())
 print(json.dumps({{"hash": h.hexdigest(), "threads": numba.get_num_threads(),
                   "asleep": int((st.sleep[:, 0] >= SETTLING.sleep_steps).sum())}}))
@@ -133,9 +137,12 @@ def test_a_run_with_sleep_resumes_bit_for_bit():
     resumed.run(1000)
     a, b = whole.state, resumed.state
     assert not np.array_equal(a.sleep[:, 0] >= 100, then[:, 0] >= 100)    # disks fell asleep or woke since
-    for name in ("pos", "vel", "omega", "force", "torque", "diss_fric", "diss_hyst", "sleep",
-                 "wall_xi", "wall_dmax"):
+    for name in ("pos", "vel", "omega", "force", "torque", "sleep"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    for block in ("losses", "wall_history"):
+        x, y = getattr(a, block), getattr(b, block)
+        assert x.keys() == y.keys() and all(np.array_equal(x[k], y[k]) for k in x), block
+    assert all(np.array_equal(x, y) for x, y in zip(contact_rows(whole), contact_rows(resumed)))
 
 
 def test_sleep_keys_are_checked(tmp_path):
