@@ -93,8 +93,8 @@ rest where they are), so pair_forces(AWAKE_PAIRS) passes it by and its record, c
 step after the later of the two fell asleep, at rest, holds; a full step (ALL_PAIRS: after a
 rebuild, whose record starts at zero) computes it again to the same values, and a resumed
 run rebuilds the dormant records alone (DORMANT_PAIRS, at dt_slip 0). A glued disk counts as
-asleep for good (sleep infinite). Every decision is the disk's own, from its own sums, so the
-results do not depend on the thread count.
+asleep for good (sleep infinite). Every decision is the disk's own, from its own sums and its
+contacts' records of this step, so the results do not depend on the thread count.
 """
 from __future__ import annotations
 
@@ -562,9 +562,9 @@ def _integration_kernels(laws: SimpleNamespace, contact_kernels: SimpleNamespace
                     om = omega[i] + al * h_close
                     if SLEEP and inv_mass[i] != 0.0:
                         # Sleep: quiet steps counted at full steps; a sleeper stays put until
-                        # its force or torque / r moves from what it was when it fell asleep
-                        # by more than the wake force, then starts again from rest (no
-                        # closing kick: it was at rest)
+                        # a contact is stirred or its force or torque / r moves from what it
+                        # was when it fell asleep by more than the wake force, then starts
+                        # again from rest (no closing kick: it was at rest)
                         quiet = sleep[i]
                         if quiet >= quiet_steps:          # asleep
                             weight2 = wake2 * (mass[i] * g) ** 2

@@ -494,7 +494,6 @@ class _Stage:
     file_stage = ""    # the run file's stage attribute: "prepared" | "collapse"
     what = ""          # the output, in words, for preflight messages
     config_table = ""  # the table of its output_interval and max_time keys
-    collapse = False   # its model parameters are the collapse's (model_parameters: run.sleep)
 
     def __init__(self, cfg: Config, rep: Reporter, command: str):
         self.cfg, self.rep, self.command = cfg, rep, command
@@ -641,7 +640,6 @@ class _Collapse(_Stage):
 
     name, file_stage, what = "collapse", "collapse", "the run file"
     config_table = "run"
-    collapse = True
 
     def output(self) -> Path:
         return self.cfg.output_path
@@ -782,7 +780,7 @@ def run_stage(stage: _Stage, overwrite: bool, resume: bool) -> Path:
         return out
     stage.before_preflight(out, resume)
     _preflight(cfg, out, overwrite, resume, stage.what, command)
-    params = model_parameters(cfg, collapse=stage.collapse)
+    params = model_parameters(cfg, collapse=stage.name == "collapse")   # run.sleep: collapse only
     ses = _Session(cfg, out, stage.name, command, params, rep)
     resumed = checkpoint.load(ses.ckpt.path, stage.name, cfg) if resume and ses.ckpt.path.exists() else None
     if resumed:
