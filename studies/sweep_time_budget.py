@@ -52,6 +52,45 @@ def budget(rows, fast: bool, rate: float) -> list:
     return out
 
 
+MINUTE_COLUMNS = ("prepare", "steps_at_kernel_rate", "steps_above_kernel_rate", "rebuilds_and_history",
+                  "frames_and_checkpoints", "arrest_checks", "rest")
+
+
+def member_minutes(r: dict, rate: float) -> dict:
+    """Where the minutes of one member (a table row with the timing_* columns) go."""
+    wall = float(r["wall_seconds"])
+    t = {k: float(r[f"timing_{k}"] or 0.0) for k in ("steps", "rebuild", "history", "frames",
+                                                     "checkpoints", "checks")}
+    psteps = float(r["timing_particle_steps_per_second"]) * wall
+    at_rate = psteps / rate
+    end = float(r["end_time"])
+    arrest = float(r["arrest_time"] or "nan")
+    out = {"name": r["name"], "aspect_ratio_target": float(r["aspect_ratio_target"]),
+           "friction": float(r["friction"]), "n_particles": int(r["n_particles"]),
+           "arrested": r["arrested"] == "True", "end_time": end,
+           "prepare": float(r["prepare_wall_seconds"] or 0.0) / 60,
+           "steps_at_kernel_rate": at_rate / 60, "steps_above_kernel_rate": (t["steps"] - at_rate) / 60,
+           "rebuilds_and_history": (t["rebuild"] + t["history"]) / 60,
+           "frames_and_checkpoints": (t["frames"] + t["checkpoints"]) / 60,
+           "arrest_checks": t["checks"] / 60,
+           "rest": (wall - sum(t.values())) / 60}
+    out["member"] = sum(out[k] for k in MINUTE_COLUMNS)
+    out["after_arrest"] = wall / 60 * max(end - arrest, 0.0) / end if arrest == arrest else 0.0
+    out["to_max_time"] = 0.0 if out["arrested"] else wall / 60
+    return out
+
+
+def write_members(rows: list, rate: float, path: str) -> list:
+    table = [member_minutes(r, rate) for r in rows]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(table[0]))
+        w.writeheader()
+        w.writerows(table)
+    tot = {k: sum(m[k] for m in table) for k in MINUTE_COLUMNS + ("member", "after_arrest", "to_max_time")}
+    print("\nmember minutes by cause (all members): " + ", ".join(f"{k} {v:.1f}" for k, v in tot.items()))
+    return table
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("table")
@@ -59,6 +98,7 @@ def main(argv=None):
                     help="every member at the paper's kL* and dt (sweep.toml), not the fast rule")
     ap.add_argument("--rate", type=float, default=2.5e7, help="kernel particle-steps/s, one thread")
     ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--members", help="write the member-by-member minutes here (csv)")
     args = ap.parse_args(argv)
     rows = list(csv.DictReader(open(args.table)))
     table = budget(rows, not args.paper_settings, args.rate)
@@ -76,6 +116,8 @@ def main(argv=None):
     member = tot["prepare"] + tot["collapse"]
     print(f"member time {member:.1f} min; on {args.cores} cores at best {member / args.cores:.1f} min "
           f"of wall; the collapses at the kernel rate alone {tot['at_kernel_rate'] / args.cores:.1f} min")
+    if args.members:
+        write_members(rows, args.rate, args.members)
     return 0
 
 
