@@ -21,8 +21,10 @@ settled aspect ratio).
 It writes pairs.csv (one row per pair) and summary.csv: per setting, a and friction, the mean of
 each measure for the reference and the setting over the seeds, their difference, and that
 difference in units of its standard error from the two seed deviations (sqrt(s_ref^2 / n +
-s_new^2 / n), n seeds, 2 (n - 1) dof); the setting's steps over the reference's; and it prints
-per setting the count of cells beyond 2 standard errors.
+s_new^2 / n), n seeds, 2 (n - 1) dof: ``z``) and in units of the pooled one (``z_pooled``: the
+seeds' relative deviations from their cell's mean pooled over every cell of the setting and
+friction, both settings, as compare_sweeps.py pools them; ``dof_pooled``); the setting's steps
+over the reference's; and it prints per setting the count of cells beyond 2 of each.
 """
 from __future__ import annotations
 
@@ -38,6 +40,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from granucol.analysis import stats  # noqa: E402
 from granucol.analysis.structure import structure_of  # noqa: E402
 from granucol.io.runfile import RunFile  # noqa: E402
 
@@ -108,6 +111,20 @@ def summary(rows: list, measures: tuple) -> list:
             s[f"{k}_z"] = diff / se if se > 0 else math.nan
         s["dof"] = 2 * (len(rs) - 1)
         out.append(s)
+    for s in out:   # the pooled yardstick: relative seed deviations of every cell of the friction
+        rs = cells[s["setting"], s["aspect_ratio_target"], s["friction"]]
+        for k in measures:
+            groups = []
+            for (setting, _, mu), other in cells.items():
+                if setting == s["setting"] and mu == s["friction"]:
+                    for side in ("ref", "new"):
+                        v = np.array([r[f"{k}_{side}"] for r in other], float)
+                        if np.isfinite(v).all() and abs(v.mean()) > 0:
+                            groups.append(v / v.mean())
+            sd, dof = stats.pooled_sd(groups)
+            se = sd * abs(s[f"{k}_ref"]) * math.sqrt(2.0 / len(rs))
+            s[f"{k}_z_pooled"] = s[f"{k}_diff"] / se if se > 0 else math.nan
+            s[f"{k}_dof_pooled"] = dof
     return out
 
 
@@ -140,7 +157,9 @@ def main(argv=None):
               f"collapse {sum(r['collapse_steps_new'] for r in sel) / sum(r['collapse_steps_ref'] for r in sel):.3f}")
         for k in measures:
             zs = [s[f"{k}_z"] for s in mine if not math.isnan(s[f"{k}_z"])]
-            print(f"  {k}: {sum(abs(z) > 2 for z in zs)} of {len(zs)} cells beyond 2 se; "
+            zp = [s[f"{k}_z_pooled"] for s in mine if not math.isnan(s[f"{k}_z_pooled"])]
+            print(f"  {k}: {sum(abs(z) > 2 for z in zs)} of {len(zs)} cells beyond 2 se, "
+                  f"{sum(abs(z) > 2 for z in zp)} of {len(zp)} beyond 2 pooled se; "
                   + " ".join(f"a{s['aspect_ratio_target']:g}/mu{s['friction']:g}:{s[f'{k}_z']:+.1f}" for s in mine))
 
 
