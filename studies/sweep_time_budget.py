@@ -1,8 +1,9 @@
 """Where the minutes of a sweep go (issue 15 part 2): from a committed results table.
 
 For every member the table has the collapse's wall seconds, the preparation's, N, the end and
-the arrest time; the step follows from the member's settings (kL*, dt/t_c; the fast sweep's
-where-rule). This prints, per range of a: member minutes in preparation, in the collapse
+the arrest time, and (tables with the timing_* columns) the collapse's particle-steps per
+second; without those, its particle-steps follow from its end time and the step of the
+member's settings (kL*, dt/t_c; the fast sweep's where-rule). This prints, per range of a: member minutes in preparation, in the collapse
 before and after the deposit stopped (the arrest window the run waits out), the particle-steps
 of the collapse and the rate they ran at, and what the collapse would have cost at the kernel
 rate `granucol bench` measures (``--rate``, particle-steps/s on one thread); then the wall
@@ -22,8 +23,9 @@ GROUPS = (("a <= 1.5", 0.0, 1.5), ("2 <= a <= 5", 1.6, 5.0), ("8 <= a <= 15", 5.
 
 def step(a: float, fast: bool, spread: float = 0.1) -> float:
     """dt (t*) of a member: the fast sweep's settings (kL* = 1e5, t_c/10 for a >= 2; the
-    paper's 6.91e5, t_c/30 below) or the paper's everywhere; t_c of the smallest disk on a wall."""
-    kl, frac = (1.0e5, 0.1) if fast and a > 1.5 else (6.91e5, 1 / 30)
+    paper's 6.91e5 at t_c/15 below) or the paper's everywhere (6.91e5, t_c/30); t_c of the
+    smallest disk on a wall. Only for tables without the timing_* columns."""
+    kl, frac = (1.0e5, 0.1) if fast and a > 1.5 else (6.91e5, 1 / 15 if fast else 1 / 30)
     ku, m = kl / 0.75 ** 2, (1.0 - spread) ** 2
     return frac * 0.5 * math.pi * (math.sqrt(m / kl) + math.sqrt(m / ku))
 
@@ -43,7 +45,8 @@ def budget(rows, fast: bool, rate: float) -> list:
             end = float(r.get("end_time") or r["arrest_time"] or "nan")
             if end != end:
                 continue
-            psteps += n * end / step(a, fast)
+            measured = r.get("timing_particle_steps_per_second")
+            psteps += float(measured) * float(r["wall_seconds"]) if measured else n * end / step(a, fast)
             if end > 0 and arrest == arrest:
                 after += float(r["wall_seconds"]) / 60 * max(end - arrest, 0.0) / end
         out.append({"group": name, "members": len(sel), "prepare": prep, "collapse": coll,
