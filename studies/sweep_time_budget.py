@@ -3,8 +3,8 @@
 For every member the table has the collapse's wall seconds, the preparation's, N, the end and
 the arrest time, and (tables with the timing_* columns) the collapse's particle-steps per
 second; without those, its particle-steps follow from its end time and the step of the
-member's settings (kL*, dt/t_c; the fast sweep's where-rule). This prints, per range of a: member minutes in preparation, in the collapse
-before and after the deposit stopped (the arrest window the run waits out), the particle-steps
+member's settings (kL*, dt/t_c; the fast sweep's where-rule). This prints, per range of a:
+member minutes in preparation, in the collapse before and after the deposit stopped (the arrest window the run waits out), the particle-steps
 of the collapse and the rate they ran at, and what the collapse would have cost at the kernel
 rate `granucol bench` measures (``--rate``, particle-steps/s on one thread); then the wall
 time of the sweep on ``--cores`` cores if members packed perfectly.
