@@ -5,7 +5,8 @@
 A study sweep varies one setting over members of the fast sweep (same seeds, frictions and
 aspect ratios): sweep_fast_preparation.toml the preparation's keys, sweep_short_settings.toml the
 short columns' stiffness and step. Its member <setting>_seed<s>_mu<m>_a<a> is paired with the
-reference folder's member seed<s>_mu<m>_a<a> (the fast sweep's own). Per pair: the deposit
+member seed<s>_mu<m>_a<a> of the first reference folder whose config for it differs only in
+the ``--vary`` keys (members of another settings are named and passed over). Per pair: the deposit
 (H_f/R0, R_f/R0, the loose count, whether it arrested), the cost (steps and particle-steps of
 the preparation and the collapse: exact, unlike seconds on a shared machine; and the wall
 seconds) and, with ``--structure``, the prepared column's structure (analysis/structure.py:
@@ -13,10 +14,14 @@ packing fraction, contacts per disk, the walls' share of the weight at 10 % of t
 settled aspect ratio).
 
     python studies/paired_sweeps.py --study sweep_runs/zenit2005_fast_preparation/members
-        --out docs/preparation --structure
+        --reference sweep_runs/zenit2005_fast/members sweep_runs/zenit2005/members
+        --vary prepare.placement_pitch prepare.rest_kinetic_energy --out docs/preparation --structure
     python studies/paired_sweeps.py --study sweep_runs/zenit2005_short_settings/members
+        --reference sweep_runs/zenit2005/members --vary contact.stiffness run.dt_fraction
         --out docs/reproduction/short_settings
-        [--reference sweep_runs/zenit2005_fast/members]
+
+(The fast sweep's members for a >= 2, the paper-settings sweep's for a <= 1.5: the paper's
+t_c/30, which sweep_fast_preparation.toml keeps there.)
 
 It writes pairs.csv (one row per pair) and summary.csv: per setting, a and friction, the mean of
 each measure for the reference and the setting over the seeds, their difference, and that
@@ -35,6 +40,11 @@ import math
 import re
 import sys
 from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:   # Python < 3.11
+    import tomli as tomllib
 
 import numpy as np
 
@@ -70,11 +80,35 @@ def measure(members: Path, name: str, structure: bool) -> dict:
     return out
 
 
-def pairs(study: Path, reference: Path, structure: bool) -> list:
+def config_keys(toml: Path) -> dict:
+    """A member config as {'table.key': value}, without run.output (it names the member)."""
+    flat = {f"{t}.{k}": v for t, keys in tomllib.loads(toml.read_text()).items() for k, v in keys.items()}
+    flat.pop("run.output", None)
+    return flat
+
+
+def reference_of(study: Path, name: str, ref_name: str, references: list, vary: tuple):
+    """The first reference folder whose member ref_name has the study member's config but for
+    the ``vary`` keys; None (and a line saying why) when none has."""
+    mine = config_keys(study / f"{name}.toml")
+    for folder in references:
+        toml = folder / f"{ref_name}.toml"
+        if not toml.exists() or not (folder / f"{ref_name}.json").exists():
+            continue
+        theirs = config_keys(toml)
+        differ = {k for k in mine.keys() | theirs.keys() if mine.get(k) != theirs.get(k)} - set(vary)
+        if not differ:
+            return folder
+        print(f"{name}: {folder}/{ref_name} differs in {sorted(differ)}; not its pair", flush=True)
+    return None
+
+
+def pairs(study: Path, references: list, structure: bool, vary: tuple) -> list:
     rows = []
     for report in sorted(study.glob("*.json")):
         m = MEMBER.match(report.stem)
-        if not m or not (reference / f"{m['ref']}.json").exists():
+        reference = reference_of(study, report.stem, m["ref"], references, vary) if m else None
+        if reference is None:
             continue
         new, ref = measure(study, report.stem, structure), measure(reference, m["ref"], structure)
         seed, mu, a = re.match(r"seed(\d+)_mu([\d.]+)_a([\d.]+)", m["ref"]).groups()
@@ -138,11 +172,14 @@ def write(path: Path, rows: list):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--study", required=True, help="the study sweep's member folder")
-    ap.add_argument("--reference", default=str(ROOT / "sweep_runs/zenit2005_fast/members"))
+    ap.add_argument("--reference", nargs="+", required=True,
+                    help="member folders of the reference settings; a pair's is the first whose member "
+                         "has the study member's config but for the --vary keys")
+    ap.add_argument("--vary", nargs="+", required=True, help="the keys the study varies (table.key)")
     ap.add_argument("--out", required=True, help="folder for pairs.csv and summary.csv")
     ap.add_argument("--structure", action="store_true", help="measure the prepared columns' structure too")
     args = ap.parse_args(argv)
-    rows = pairs(Path(args.study), Path(args.reference), args.structure)
+    rows = pairs(Path(args.study), [Path(r) for r in args.reference], args.structure, tuple(args.vary))
     measures = (STRUCTURE if args.structure else ()) + DEPOSIT + ("loose_particles",)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -2,15 +2,15 @@
 """How the short columns' deposits change with the time they are measured at
 (docs/reproduction.md, "The short columns' deposits in time").
 
-For every member with a <= 1.5 of a finished sweep folder (the fast sweep's by default: the
-paper's settings there) the deposit is measured from the run's frames, as the collapse measures
+For every member with a <= 1.5 of a finished sweep folder (the paper-settings sweep's,
+sweep.toml's, by default) the deposit is measured from the run's frames, as the collapse measures
 it at its end (analysis.deposit: the largest connected cluster of resting disks), at t* = 50,
 100, 150, 200 and 250, together with the extent of its pile (the deposit and the disks touching
 it, moving or not) and the spread of the largest connected cluster of all disks, at rest or
 not (R_f_connected); and over every frame from t* = 200 to the run's end the mean and standard
 deviation of R_f/R0 (the frame-to-frame flicker of the deposit's edge).
 
-    python studies/short_column_drift.py [--members sweep_runs/zenit2005_fast/members]
+    python studies/short_column_drift.py [--members sweep_runs/zenit2005/members]
         [--out docs/reproduction/short_drift.csv]
 """
 from __future__ import annotations
@@ -69,7 +69,7 @@ def member_rows(path: Path) -> dict:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--members", default=str(ROOT / "sweep_runs/zenit2005_fast/members"))
+    ap.add_argument("--members", default=str(ROOT / "sweep_runs/zenit2005/members"))
     ap.add_argument("--out", default=str(ROOT / "docs/reproduction/short_drift.csv"))
     args = ap.parse_args(argv)
     paths = sorted(p for p in Path(args.members).glob("seed*_mu*_a*.h5")
