@@ -41,17 +41,14 @@ import re
 import sys
 from pathlib import Path
 
-try:
-    import tomllib
-except ModuleNotFoundError:   # Python < 3.11
-    import tomli as tomllib
-
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from granucol.analysis import stats  # noqa: E402
-from granucol.analysis.structure import structure_of  # noqa: E402
+from granucol.analysis.structure import column_structure  # noqa: E402
+from granucol.core.config import tomllib  # noqa: E402
+from granucol.core.model import model_parameters  # noqa: E402
 from granucol.io.runfile import RunFile  # noqa: E402
 
 STRUCTURE = ("aspect_ratio", "packing_fraction", "contacts_per_disk", "wall_share_0.1")
@@ -64,11 +61,14 @@ def measure(members: Path, name: str, structure: bool) -> dict:
     (<name>.json, <name>.h5, <name>_prepared.h5)."""
     prepared = members / f"{name}_prepared.h5"
     rep = json.loads((members / f"{name}.json").read_text())
-    with RunFile(prepared) as run:
-        timing, attrs, n = run.timing(), run.attrs, run.state().n
+    with RunFile(prepared) as run:   # the prepared state read once, for N and the structure
+        timing, attrs, state = run.timing(), run.attrs, run.state()
+        measured = (column_structure(state, model_parameters(run.config()), run.floor_top)
+                    if structure else {})
     with RunFile(members / f"{name}.h5") as run:
         collapse = run.timing()
-    out = {k: v for k, v in structure_of(prepared).items() if k in STRUCTURE} if structure else {}
+    n = state.n
+    out = {k: v for k, v in measured.items() if k in STRUCTURE}
     out.update(aspect_ratio=float(attrs["aspect_ratio"]), settle_time=float(attrs["settle_time"]),
                prepare_steps=int(timing["steps_done"]), prepare_particle_steps=int(timing["steps_done"]) * n,
                prepare_wall_seconds=float(attrs["wall_seconds"]), n_particles=n,

@@ -25,7 +25,7 @@ TOP_MARGIN = 3.0        # d: band top below the column's top
 LOAD_CUTS = (0.1, 0.25, 0.5, 0.75)   # heights of the cuts, fractions of the column height
 
 
-def interior(y, x, half_width: float, height: float) -> np.ndarray:
+def interior(x, y, half_width: float, height: float) -> np.ndarray:
     """Mask [N] of the centres inside the interior band (x, y [N] in d, from the floor's top)."""
     return ((np.abs(x) <= half_width - WALL_MARGIN) & (y >= FLOOR_MARGIN)
             & (y <= height - TOP_MARGIN))
@@ -63,7 +63,7 @@ def column_structure(state, params, floor_top: float = 0.0) -> dict:
     nx, ny = (d / np.hypot(d[:, 0], d[:, 1])[:, None]).T
     fy_on_j = f_n * ny - f_t * nx       # on j: +F_n n - F_t t, t = (-n_y, n_x)
     height = column_height(np.column_stack([x, y]), state.radius, state.half_width)
-    band = interior(y, x, state.half_width, height)
+    band = interior(x, y, state.half_width, height)
     area = (2.0 * (state.half_width - WALL_MARGIN)) * (height - TOP_MARGIN - FLOOR_MARGIN)
     contacts = np.bincount(ids_i, minlength=n) + np.bincount(ids_j, minlength=n)
     out = {"height": float(height), "n_band": int(band.sum()),
