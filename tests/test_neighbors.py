@@ -86,3 +86,27 @@ def test_disks_with_more_partners_than_the_scratch_holds_get_them_all():
         got = build_neighbor_list(pos, radius, skin, Grid(cs, cd, co, nx, ny), ids, 500, cap)
         for a, b in zip(want, got):
             assert np.array_equal(a, b)
+
+
+def test_fixed_disks_are_partners_of_mobile_disks_only():
+    """Disks of id >= fixed_from (a glued floor) partner every mobile disk in reach and no
+    fixed one, whatever the scratch size and the order of the slots."""
+    from granucol.kernels.cells import Grid, build_neighbor_list
+    rng = np.random.default_rng(5)
+    n, n_fixed, skin = 400, 120, 0.5
+    pos = rng.random((n, 2)) * [20.0, 8.0]
+    radius = 0.5 * (1 + 0.2 * (2 * rng.random(n) - 1))
+    ids = rng.permutation(n)
+    fixed_from = n - n_fixed
+    want = {(min(a, b), max(a, b)) for a, b in _brute(pos, radius, skin)
+            if min(ids[a], ids[b]) < fixed_from}
+    cs, cd, co, _, _, nx, ny, _ = bin_disks(pos, 2 * radius.max() + skin, 4 * n + 64)
+    for cap in (0, 2, 32):
+        start, lst, pair, split, pi, pj = build_neighbor_list(
+            pos, radius, skin, Grid(cs, cd, co, nx, ny), ids, fixed_from, cap)
+        assert {(min(a, b), max(a, b)) for a, b in zip(pi.tolist(), pj.tolist())} == want
+        assert np.all(ids[pi] < ids[pj])
+        for i in range(n):
+            partner_ids = ids[lst[start[i]:start[i + 1]]]
+            assert np.all(np.diff(partner_ids) > 0)
+            assert np.all(partner_ids[:split[i] - start[i]] < ids[i])

@@ -275,6 +275,7 @@ class Simulation:
         h_open, h_close = KICKS[params.integrator]
         self.prm = self.model.pack(params, h_open, h_close)
         self._lists = None
+        self._reach_cache = None
         self.loss_roles = self.model.loss_roles   # the State's losses of diss_n, diss_t, diss_r
         state.adopt(self.model.history_columns, self.loss_roles)
         self._pull()
@@ -390,6 +391,7 @@ class Simulation:
         """Copy the State's per-disk arrays into slot order (the [N, 2] ones as [2, N] blocks,
         whose rows the kernels take as x and y arrays)."""
         s, order = self.state, self.ids
+        self._reach_cache = None
         if self.n_glued:
             self._pull_glued()
             return
@@ -507,6 +509,7 @@ class Simulation:
                               for a in (nbr_start, nbr_split, nbr_entry, pair_i, pair_j,
                                         pair_start)))
         self.ref_pos = np.array(at, order="C")   # [2, N], as the slots
+        self._reach_cache = None                 # _floor_reach of the new lists
         self.rebuilds += 1
 
     def _rebuild_now(self):
@@ -581,12 +584,16 @@ class Simulation:
         from where it stood; advance rebuilds first). The slots are sorted by rows of cells
         from the floor up, so these are the first slots of the bottom row or two; the
         collapse's gather skips the floor for the others (the same bits: for them it would
-        add nothing). [Recomputed for every kernel call: O(N), negligible beside a batch.]"""
-        n = self.ids.size
-        near = self.ref_pos[1] - self.slots["radius"] <= 0.5 * self.params.neighbor_skin + 1e-9
-        near |= (self.whist[:, :n] != 0.0).any(axis=0)
-        last = np.flatnonzero(near)
-        return int(last[-1]) + 1 if last.size else 0
+        add nothing). Computed once per rebuild and per copy into the slots (_pull): a
+        value computed since the last rebuild stays a bound until the next one, and any
+        bound gives the same bits."""
+        if self._reach_cache is None:
+            n = self.ids.size
+            near = self.ref_pos[1] - self.slots["radius"] <= 0.5 * self.params.neighbor_skin + 1e-9
+            near |= (self.whist[:, :n] != 0.0).any(axis=0)
+            last = np.flatnonzero(near)
+            self._reach_cache = int(last[-1]) + 1 if last.size else 0
+        return self._reach_cache
 
     _NONE = np.zeros(0)
 

@@ -22,6 +22,9 @@ from numba import njit, prange
 # cell_disks [N] (the disks of cell c are cell_disks[cell_start[c] .. cell_start[c+1] - 1]),
 # cell_of [N] (each disk's cell, row by row), nx, ny (cells per row and per column)
 Grid = namedtuple("Grid", ("cell_start", "cell_disks", "cell_of", "nx", "ny"))
+# The disks in cell order as the scan reads them (build_neighbor_list): x, y, radius [N]
+# (d), key [N] (id << 32 | slot), fixed [N] (bool), entry m for disk grid.cell_disks[m]
+CellOrder = namedtuple("CellOrder", ("x", "y", "radius", "key", "fixed"))
 
 
 @njit(cache=True)
@@ -66,37 +69,36 @@ def _cell_index(pos, x0, y0, cell_size, nx, ny, out):
         out[i] = cy * nx + cx
 
 
+_LOW = np.int64(0xFFFFFFFF)   # a partner key's slot bits (key = id << 32 | slot)
+
+
 @njit(cache=True, inline="always")
-def _scan(i, pos, radius, skin, grid, ids, fixed_from, out, start, cap):
-    """Visit the 3x3 cells of the Grid around disk i; count partners and write the first
-    ``cap`` of them from out[start] (none when out has size 0); two disks both of id >=
-    fixed_from (fixed disks) are not partners. Returns the count."""
-    cell_start = grid.cell_start
-    cell_disks = grid.cell_disks
-    nx = grid.nx
-    ny = grid.ny
+def _stencil_rows(i, grid):
+    """Disk i's 3x3 cell stencil as three runs of the cell-ordered disks: (y range, first and
+    last cell of each row); the three cells of a row are consecutive in cell order."""
     c = grid.cell_of[i]
-    cx = c % nx
-    cy = c // nx
-    xi = pos[i, 0]
-    yi = pos[i, 1]
-    ri = radius[i]
-    fixed_i = ids[i] >= fixed_from
+    cx = c % grid.nx
+    cy = c // grid.nx
+    return (max(cy - 1, 0), min(cy + 2, grid.ny), max(cx - 1, 0), min(cx + 1, grid.nx - 1))
+
+
+@njit(cache=True, inline="always")
+def _scan_into(i, xi, yi, reach, fixed_i, grid, order, out, start, limit):
+    """Write the keys of the first ``limit`` of disk i's partners (itself included when it
+    is mobile) from out[start] and return their count: the disks of its stencil within
+    reach + r_j, of which two fixed disks are not partners. The path of the fixed disks and
+    of disks denser than neighbor_capacity's bound."""
+    y_lo, y_hi, x_lo, x_hi = _stencil_rows(i, grid)
     k = 0
-    for yy in range(max(cy - 1, 0), min(cy + 2, ny)):
-        for xx in range(max(cx - 1, 0), min(cx + 2, nx)):
-            cc = yy * nx + xx
-            for m in range(cell_start[cc], cell_start[cc + 1]):
-                j = cell_disks[m]
-                if j == i or (fixed_i and ids[j] >= fixed_from):
-                    continue
-                dx = pos[j, 0] - xi
-                dy = pos[j, 1] - yi
-                cut = ri + radius[j] + skin
-                if dx * dx + dy * dy < cut * cut:
-                    if out.size > 0 and k < cap:
-                        out[start + k] = j
-                    k += 1
+    for yy in range(y_lo, y_hi):
+        for m in range(grid.cell_start[yy * grid.nx + x_lo], grid.cell_start[yy * grid.nx + x_hi + 1]):
+            dx = order.x[m] - xi
+            dy = order.y[m] - yi
+            cut = reach + order.radius[m]
+            if dx * dx + dy * dy < cut * cut and not (fixed_i and order.fixed[m]):
+                if k < limit:
+                    out[start + k] = order.key[m]
+                k += 1
     return k
 
 
@@ -104,53 +106,103 @@ def _scan(i, pos, radius, skin, grid, ids, fixed_from, out, start, cap):
 def build_neighbor_list(pos, radius, skin, grid, ids, fixed_from, cap):
     """Full and half neighbour lists from a binning (a Grid), ordered by the persistent ids.
 
-    ids[N]: persistent id of each slot; disks of id >= fixed_from are fixed (the glued
-    floor), and two fixed disks are never listed as partners. Every disk's partners are sorted by id; a pair
-    belongs to its disk of smaller id (pair_i), so the lists, and every force sum over them,
-    are the same whatever the order of the slots. Returns (nbr_start[N+1], nbr_list[M],
-    nbr_pair[M], nbr_split[N], pair_i[P], pair_j[P]): nbr_split[i] is the first entry of i's
-    list whose partner has a larger id than i (i owns those pairs). cap: the partners a
-    disk is expected to have at most (neighbor_capacity); more are found all the same.
+    ids[N]: persistent id of each slot (< 2^31); disks of id >= fixed_from are fixed (the
+    glued floor), and two fixed disks are never listed as partners. Every disk's partners are
+    sorted by id; a pair belongs to its disk of smaller id (pair_i), so the lists, and every
+    force sum over them, are the same whatever the order of the slots. Returns
+    (nbr_start[N+1], nbr_list[M], nbr_pair[M], nbr_split[N], pair_i[P], pair_j[P]):
+    nbr_split[i] is the first entry of i's list whose partner has a larger id than i (i owns
+    those pairs). cap: the partners a disk is expected to have at most (neighbor_capacity);
+    more are found all the same.
+
+    The scan reads the disks in cell order (positions, radii and keys id << 32 | slot copied
+    once), so each stencil row is one contiguous run, and stores every candidate's key
+    without a branch, advancing only on a hit; a mobile disk finds itself (distance 0),
+    which the sort by key puts exactly at its split, where it is dropped.
     """
     n = pos.shape[0]
-    # one scan writes each disk's partners into a slot of ``cap`` entries; only when a disk
-    # has more (denser than the bound of neighbor_capacity) is the scan made again to fill
-    scratch = np.empty(n * cap, np.int64)
+    cell_disks = grid.cell_disks
+    nd = cell_disks.size
+    cx = np.empty(nd)
+    cy = np.empty(nd)
+    cr = np.empty(nd)
+    ckey = np.empty(nd, np.int64)
+    cfix = np.empty(nd, np.bool_)
+    for m in prange(nd):
+        j = cell_disks[m]
+        cx[m] = pos[j, 0]
+        cy[m] = pos[j, 1]
+        cr[m] = radius[j]
+        ckey[m] = (ids[j] << 32) | j
+        cfix[m] = ids[j] >= fixed_from
+    order = CellOrder(cx, cy, cr, ckey, cfix)
+    # a disk's scratch: itself, ``cap`` partners and the slot the candidates past them
+    # overwrite (a disk that fills it is scanned again)
+    width = cap + 2
+    scratch = np.empty(n * width, np.int64)
+    found = np.zeros(n, np.int64)          # keys found, the disk itself included if mobile
     counts = np.zeros(n + 1, np.int64)
     for i in prange(n):
-        counts[i + 1] = _scan(i, pos, radius, skin, grid, ids, fixed_from, scratch, i * cap, cap)
-    overflow = counts.max() > cap
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        reach = radius[i] + skin
+        fixed_i = ids[i] >= fixed_from
+        base = i * width
+        if fixed_i:
+            k = _scan_into(i, xi, yi, reach, fixed_i, grid, order, scratch, base, width - 1)
+        else:                                   # the hot loop: no branch per candidate
+            last = width - 1
+            y_lo, y_hi, x_lo, x_hi = _stencil_rows(i, grid)
+            k = 0
+            for yy in range(y_lo, y_hi):
+                for m in range(grid.cell_start[yy * grid.nx + x_lo],
+                               grid.cell_start[yy * grid.nx + x_hi + 1]):
+                    dx = cx[m] - xi
+                    dy = cy[m] - yi
+                    cut = reach + cr[m]
+                    scratch[base + min(k, last)] = ckey[m]
+                    k += dx * dx + dy * dy < cut * cut
+        found[i] = k
+        counts[i + 1] = k if fixed_i else k - 1
     nbr_start = np.cumsum(counts)
+    keys = np.empty(nbr_start[n], np.int64)     # partner keys, sorted per disk
     nbr_list = np.empty(nbr_start[n], np.int64)
     nbr_split = np.empty(n, np.int64)
     n_above = np.zeros(n + 1, np.int64)
     for i in prange(n):
-        s = nbr_start[i]
-        e = nbr_start[i + 1]
-        if overflow:
-            _scan(i, pos, radius, skin, grid, ids, fixed_from, nbr_list, s, e - s)
-        else:
-            for a in range(e - s):
-                nbr_list[s + a] = scratch[i * cap + a]
-        # insertion sort of i's partners by id (short lists)
-        for a in range(s + 1, e):
-            v = nbr_list[a]
+        k = found[i]
+        run = scratch[i * width:(i + 1) * width]
+        if k >= width:                          # denser than the capacity: scan again
+            run = np.empty(k, np.int64)
+            _scan_into(i, pos[i, 0], pos[i, 1], radius[i] + skin, ids[i] >= fixed_from,
+                       grid, order, run, 0, k)
+        for a in range(1, k):                   # insertion sort by key (short runs)
+            v = run[a]
             b = a - 1
-            while b >= s and ids[nbr_list[b]] > ids[v]:
-                nbr_list[b + 1] = nbr_list[b]
+            while b >= 0 and run[b] > v:
+                run[b + 1] = run[b]
                 b -= 1
-            nbr_list[b + 1] = v
+            run[b + 1] = v
+        own = (ids[i] << 32) | i
+        s = nbr_start[i]
         f = s
-        while f < e and ids[nbr_list[f]] < ids[i]:
-            f += 1
+        for a in range(k):
+            v = run[a]
+            if v < own:
+                f += 1
+            if v != own:
+                keys[s] = v
+                nbr_list[s] = v & _LOW
+                s += 1
         nbr_split[i] = f
-        n_above[i + 1] = e - f
+        n_above[i + 1] = nbr_start[i + 1] - f
     pair_start = np.cumsum(n_above)
     n_pairs = pair_start[n]
     pair_i = np.empty(n_pairs, np.int64)
     pair_j = np.empty(n_pairs, np.int64)
     nbr_pair = np.empty(nbr_start[n], np.int64)
     for i in prange(n):
+        own = ids[i] << 32
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_list[k]
             if k >= nbr_split[i]:
@@ -159,12 +211,12 @@ def build_neighbor_list(pos, radius, skin, grid, ids, fixed_from, cap):
                 pair_j[p] = j
                 nbr_pair[k] = p
             else:
-                # position of i among j's partners of larger id: binary search by id
+                # position of i among j's partners of larger id: binary search by key
                 lo = nbr_split[j]
                 hi = nbr_start[j + 1] - 1
                 while lo < hi:
                     mid = (lo + hi) // 2
-                    if ids[nbr_list[mid]] < ids[i]:
+                    if keys[mid] < own:
                         lo = mid + 1
                     else:
                         hi = mid
