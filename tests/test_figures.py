@@ -7,6 +7,7 @@ from granucol.analysis import movie
 from granucol.analysis import plotting
 from granucol.cli import main
 from granucol.io.runfile import RunFile
+from granucol.study import sweep
 
 
 def _share(png, colour, tol=12):
@@ -113,9 +114,10 @@ def test_movie_rejects_unknown_suffix(tiny_run, tmp_path, capsys):
 def test_sweep_figure_shows_members_a_log_axis_cannot(monkeypatch, tmp_path):
     """Figure 4 of a sweep: an arrested member with a negative runout is drawn on the axis
     (and counted in the legend), one that did not arrest is a cross, the rest are points."""
-    rows = [dict(friction=0.3, aspect_ratio=a, arrested=True, runout=r, final_height=0.5)
-            for a, r in ((0.3, -0.2), (1.0, 1.5), (3.0, 6.0))]
-    rows.append(dict(friction=0.3, aspect_ratio=0.5, arrested=False, runout=0.4, final_height=0.4))
+    rows = [dict(name=f"a{a}", friction=0.3, aspect_ratio=a, arrested=True, runout=r, final_height=0.5,
+                 flat_top=False) for a, r in ((0.3, -0.2), (1.0, 1.5), (3.0, 6.0))]
+    rows.append(dict(name="held", friction=0.3, aspect_ratio=0.5, arrested=False, runout=0.4,
+                     final_height=0.4, flat_top=False))
     drawn = {}
 
     def keep(fig, base):
@@ -127,7 +129,10 @@ def test_sweep_figure_shows_members_a_log_axis_cannot(monkeypatch, tmp_path):
     lines = drawn["lines"]
     assert lines["granucol, μ = 0.3"] == [[1.0, 1.5], [3.0, 6.0]]
     assert [xy[0] for xy in lines["1 at or below zero (on the axis)"]] == [0.3]
-    assert lines["not arrested (no deposit)"] == [[0.5, 0.4]]
+    assert lines["not arrested by t* max (left out of the fit)"] == [[0.5, 0.4]]
+    plotting.figure_height(rows, sweep.analyse(rows), tmp_path / "fig3")   # the height's fit takes it
+    assert drawn["lines"]["μ = 0.3, not arrested by t* max (in the fit)"] == [[0.5, 0.4]]
+    assert "not arrested by t* max (left out of the fit)" not in drawn["lines"]
 
 
 def _kept_figures(monkeypatch):

@@ -177,9 +177,39 @@ def test_few_aspect_ratios_give_a_caveat():
     doc = {"sweep": "s", "finished": 4, "members": 4, "fits": fits, "unfinished": [],
            "warnings": [f["caveat"]]}
     text = sweep.format_summary(doc)
-    assert "(rough: few aspect ratios, see the warning)" in text and "warning: mu = 0.3" in text
+    assert "(see the warning)" in text and "warning: mu = 0.3" in text
     rows += [dict(rows[0], name=f"b{a}", aspect_ratio=a, final_height=a ** 0.3) for a in (2.0, 6.0, 9.0)]
     assert sweep.analyse(rows)["0.3"]["caveat"] is None
+
+
+def test_members_held_to_max_time_enter_the_height_fit_alone():
+    """A member that did not arrest but whose resting deposit has a centre and covers the
+    column's base enters the height fit (held), not the runout's; one without a resting
+    centre, or narrower than the column (still spreading as a whole), enters neither."""
+    law = lambda a: a if a < 0.5 else 0.5 ** 0.7 * a ** 0.3   # noqa: E731  (a_crit 0.5, b 0.3)
+    rows = [{"name": f"a{a}", "friction": 0.3, "arrested": a >= 1.0, "aspect_ratio": a,
+             "final_height": law(a), "flat_top": a < 0.5, "runout": 2 * a}
+            for a in (0.2, 0.3, 0.4, 0.7, 1.0, 2.0, 4.0, 8.0)]
+    rows[3]["runout"] = 50.0                     # a held member's flickering edge: not fitted
+    rows.append(dict(rows[0], name="gone", aspect_ratio=0.25, final_height=float("nan")))
+    rows.append(dict(rows[0], name="spreading", aspect_ratio=0.35, final_height=0.05, runout=-0.4))
+    f = sweep.analyse(rows)["0.3"]
+    assert f["held"] == ["a0.2", "a0.3", "a0.4", "a0.7"] and f["left_out"] == ["gone", "spreading"]
+    assert set(f["not_arrested"]) == {"a0.2", "a0.3", "a0.4", "a0.7", "gone", "spreading"}
+    assert f["members"] == 8 and f["arrested"] == 4 and f["caveat"] is None
+    assert f["height_fit"]["a_crit"] == pytest.approx(0.5, rel=0.05)
+    assert f["runout_fit"]["n_points"] == 4 and f["runout_fit"]["b"] == pytest.approx(1.0)
+
+
+def test_an_a_crit_below_every_member_is_called_extrapolated():
+    """With no member on the lower branch (here: the short columns did not arrest and have no
+    resting centre) the fit's a_crit is an extrapolation, and the caveat says so."""
+    rows = [{"name": f"a{a}", "friction": 0.57, "arrested": a >= 2, "aspect_ratio": a,
+             "final_height": 0.9 * a ** 0.05 if a >= 2 else float("nan"), "flat_top": False,
+             "runout": 2 * a} for a in (0.3, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 10.0, 12.0, 15.0)]
+    f = sweep.analyse(rows)["0.57"]
+    assert f["height_fit"]["a_crit"] < 2.0
+    assert "extrapolated" in f["caveat"] and len(f["left_out"]) == 3
 
 
 def test_paper_sweep_files_validate():

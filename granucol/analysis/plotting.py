@@ -439,26 +439,31 @@ def _groups(rows) -> list:
 GROUP_COLOURS = ("k", "tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
-def _points(ax, rows, key, a_key="aspect_ratio"):
-    """The members, by setting (_groups); those that did not arrest (no deposit, left out of
-    the fits) as grey crosses where their measure is positive. Arrested members whose measure
-    is not positive (a deposit narrower than the column: negative runout), which a log axis
-    cannot show, as triangles on the bottom edge."""
+def _points(ax, rows, key, a_key="aspect_ratio", held=()):
+    """The members, by setting (_groups). Arrested members whose measure is not positive (a
+    deposit narrower than the column: negative runout), which a log axis cannot show, as
+    triangles on the bottom edge. Members that did not arrest by run.max_time: those named in
+    ``held`` (in the figure's fit: sweep.analyse) as pluses in their setting's colour, the
+    others as grey crosses (left out of the fit), where their measure is positive."""
     for k, (label, mu, grp) in enumerate(_groups(rows)):
         sel = [r for r in grp if r["arrested"] and r[key] > 0]
         style = _style(mu, k) if mu is not None else dict(
             marker=_OTHER_MARKERS[k % len(_OTHER_MARKERS)], mfc="none",
             mec=GROUP_COLOURS[k % len(GROUP_COLOURS)], ls="none")
         ax.plot([r[a_key] for r in sel], [r[key] for r in sel], ms=5, label=f"granucol, {label}", **style)
+        kept = [r for r in grp if not r["arrested"] and r.get("name") in held and r[key] > 0]
+        if kept:
+            ax.plot([r[a_key] for r in kept], [r[key] for r in kept], "+", ms=6,
+                    color=style.get("mec", "k"), label=f"{label}, not arrested by t* max (in the fit)")
     below = [r for r in rows if r["arrested"] and not r[key] > 0]
     if below:
         ax.plot([r[a_key] for r in below], [0.03] * len(below), "v", color="0.3", ms=5,
                 transform=ax.get_xaxis_transform(), clip_on=False,
                 label=f"{len(below)} at or below zero (on the axis)")
-    lost = [r for r in rows if not r["arrested"] and r[key] > 0]
+    lost = [r for r in rows if not r["arrested"] and r.get("name") not in held and r[key] > 0]
     if lost:
         ax.plot([r[a_key] for r in lost], [r[key] for r in lost], "x", color="0.6", ms=5,
-                label="not arrested (no deposit)")
+                label="not arrested by t* max (left out of the fit)")
 
 
 def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
@@ -467,7 +472,8 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
     0.74), and the fitted law (dotted) above a_crit for each friction. ``keys`` name the rows'
     a, height and runout measures (sweep.MEASURES)."""
     fig, ax, g = _sweep_axes(rows, "$H_f$ / $R_0$", keys["a"])
-    _points(ax, rows, keys["height"], keys["a"])
+    _points(ax, rows, keys["height"], keys["a"],
+            held={name for f in fits.values() for name in f.get("held", ())})
     ax.plot(g[g >= 1.7], 0.88 * g[g >= 1.7] ** (1 / 6), "k--", lw=1, label="Lube et al. (2004)")
     ax.plot(g, np.where(g <= 0.74, g, 0.74), "k-", lw=1, label="Lajeunesse et al. (2004)")
     for key, f in fits.items():
@@ -475,8 +481,10 @@ def figure_height(rows, fits, base, keys=CLASSIC_KEYS) -> list:
         if h["a_crit"] is None:
             continue
         sel = g >= h["a_crit"]
+        extrapolated = " (a_crit extrapolated)" if f.get("caveat") and "extrapolated" in f["caveat"] else ""
         ax.plot(g[sel], h["c"] * g[sel] ** h["b"], ":", color="k" if abs(f["friction"] - 0.3) < 1e-9 else "0.45",
-                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: a_crit = {h['a_crit']:.2f}, b = {h['b']:.2f}")
+                lw=1.3, label=f"fit {f.get('label', 'μ = ' + key)}: a_crit = {h['a_crit']:.2f}, "
+                              f"b = {h['b']:.2f}{extrapolated}")
     ax.legend(fontsize=7, frameon=False)
     return _save(fig, base)
 

@@ -837,16 +837,29 @@ def _targets(rows: list, a_key: str) -> int:
                       else r[a_key], 9) for r in rows})
 
 
+def _positive(v) -> bool:
+    return v is not None and v == v and v > 0
+
+
 def analyse(rows: list, measures: str = None, by=()) -> dict:
     """Per friction and per setting of the keys ``by`` (the varied keys but a and the seed):
     the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top criterion, and a
-    power law of the runout above a_crit, over the members that arrested (a member that did
-    not has no deposit to measure: in this model a column of a few layers can break up
-    entirely into disks rolling away); those are listed as not_arrested. A group built at
-    fewer than MIN_ASPECT_RATIOS distinct a gets no fit (``a_fit`` False and why in
-    ``no_fit``): a law in a cannot be told from one or two a. ``measures``: a key of MEASURES
-    (default measures_of(rows)). Keys: the friction ('0.5') when ``by`` is empty, else the
-    member-name form of the setting ('mu0.5_mur0.1')."""
+    power law of the runout above a_crit. A group built at fewer than MIN_ASPECT_RATIOS
+    distinct a gets no fit (``a_fit`` False and why in ``no_fit``): a law in a cannot be told
+    from one or two a. ``measures``: a key of MEASURES (default measures_of(rows)). Keys: the
+    friction ('0.5') when ``by`` is empty, else the member-name form of the setting
+    ('mu0.5_mur0.1').
+
+    Which members enter: the height fit and the flat-top criterion take the members that
+    arrested and those held to run.max_time without arresting (``held``: their flanks still
+    creep) whose resting deposit at the end has a centre (a positive height) and covers the
+    column's base (a runout >= 0): the centre's height then holds while a flank creeps
+    (docs/reproduction.md, "The short columns' deposits in time"). The runout fit takes the
+    arrested members alone: a creeping flank's edge flickers. The other members that did not
+    arrest (a column that still spreads as a whole, or one of a few layers broken up into
+    disks rolling away) enter no fit (``left_out``); ``not_arrested`` lists every member that
+    did not arrest. A fit whose a_crit lies below every fitted member's a has no member on its
+    lower branch: its caveat says that a_crit is extrapolated."""
     from granucol.analysis import fit
     keys = MEASURES[measures or measures_of(rows)]
     by = [k for k in by if k not in ("material.friction", A_KEY, SEED_KEY)]
@@ -855,19 +868,24 @@ def analyse(rows: list, measures: str = None, by=()) -> dict:
         for values, every in group_rows([r for r in rows if r["friction"] == mu], by):
             values = {"material.friction": mu, **values}
             key = _fmt(mu) if not by else member_name(values)
-            sel = [r for r in every if r["arrested"]]
+            arrested = [r for r in every if r["arrested"]]
+            held = [r for r in every if not r["arrested"] and _positive(r[keys["height"]])
+                    and r[keys["runout"]] is not None and r[keys["runout"]] >= 0]
+            sel = arrested + held
             a = [r[keys["a"]] for r in sel]
             n_a = len({round(x, 9) for x in a})
             targets = _targets(every, keys["a"])
             entry = {"friction": mu, "values": values, "label": label_of(values), "members": len(sel),
-                     "aspect_ratios": n_a, "caveat": None,
-                     "not_arrested": [r["name"] for r in every if not r["arrested"]]}
+                     "arrested": len(arrested), "aspect_ratios": n_a, "caveat": None,
+                     "not_arrested": [r["name"] for r in every if not r["arrested"]],
+                     "held": [r["name"] for r in held],
+                     "left_out": [r["name"] for r in every if not r["arrested"] and r not in held]}
             if targets < MIN_ASPECT_RATIOS:
                 entry.update(a_fit=False, no_fit=(
                     f"{entry['label']}: the members were built at {targets} aspect ratio"
                     f"{'s' if targets != 1 else ''}; fits in a need {MIN_ASPECT_RATIOS}"),
                     height_fit={"n_points": len(sel), "a_crit": None, "b": None, "c": None},
-                    flat_top=None, runout_fit={"b": None, "c": None, "n_points": len(sel)})
+                    flat_top=None, runout_fit={"b": None, "c": None, "n_points": len(arrested)})
                 out[key] = entry
                 continue
             f = fit.fit_piecewise(a, [r[keys["height"]] for r in sel])
@@ -879,11 +897,17 @@ def analyse(rows: list, measures: str = None, by=()) -> dict:
                     f"bootstrap resamplings had the 3 distinct a a fit needs): take them as rough; add aspect "
                     f"ratios around a_crit (or seeds) for a fit to quote")
             elif f["a_crit"] is None:
-                entry["caveat"] = (f"{_caveat_label(entry, by)}: {len(sel)} arrested members, too few for "
-                                   f"the fit (it needs 3); add aspect ratios")
+                entry["caveat"] = (f"{_caveat_label(entry, by)}: {len(sel)} members with a deposit, too few "
+                                   f"for the fit (it needs 3); add aspect ratios")
+            elif f["a_crit"] < min(a):
+                entry["caveat"] = (
+                    f"{_caveat_label(entry, by)}: a_crit = {f['a_crit']:.3g} lies below the smallest a of "
+                    f"the {len(sel)} members with a deposit ({min(a):.3g}): no member is on the fit's "
+                    f"lower branch, so a_crit is extrapolated, not measured")
             entry.update(a_fit=True, height_fit=f,
                          flat_top=fit.direct_a_crit(a, [r[keys["flat_top"]] for r in sel]),
-                         runout_fit=fit.power_law(a, [r[keys["runout"]] for r in sel], ac))
+                         runout_fit=fit.power_law([r[keys["a"]] for r in arrested],
+                                                  [r[keys["runout"]] for r in arrested], ac))
             out[key] = entry
     return out
 
@@ -1018,11 +1042,13 @@ def format_summary(doc: dict) -> str:
             continue
         pm = lambda v, s: f"{v:.3g}" + (f" +/- {s:.2g}" if s is not None else "")  # noqa: E731
         ft = f["flat_top"]
-        rough = " (rough: few aspect ratios, see the warning)" if f.get("caveat") else ""
+        rough = " (see the warning)" if f.get("caveat") else ""
         lines.append(f"  {name}: a_crit = {pm(h['a_crit'], h.get('a_crit_std'))}{rough}, "
-                     f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members); "
+                     f"H_f/R0 ~ a^b with b = {pm(h['b'], h.get('b_std'))} ({f['members']} members"
+                     + (f", {len(f['held'])} of them held to run.max_time" if f.get("held") else "") + "); "
                      f"flat top up to a = {_g(ft['largest_flat'])}, none from a = {_g(ft['smallest_not_flat'])}"
-                     + (f"; not arrested, left out: {', '.join(f['not_arrested'])}" if f.get("not_arrested") else ""))
+                     + (f"; not arrested and left out (no resting centre, or still spreading as a whole): "
+                        f"{', '.join(f['left_out'])}" if f.get("left_out") else ""))
     summary = doc.get("summary") or []
     if summary and doc.get("varied"):
         heads = ["setting", "arrested"] + [SUMMARY_QUANTITIES[q].replace("$", "") for q in SUMMARY_PRINTED]
