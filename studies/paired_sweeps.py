@@ -4,7 +4,9 @@
 
 A study sweep varies one setting over members of the fast sweep (same seeds, frictions and
 aspect ratios): sweep_fast_preparation.toml the preparation's keys, sweep_short_settings.toml the
-short columns' stiffness and step. Its member <setting>_seed<s>_mu<m>_a<a> is paired with the
+short columns' stiffness and step, sweep_fast_cut.toml the columns cut from a taller one
+(prepare.cut_from; its members are other packings than their pairs', so the pairs are not
+matched realisations, and only the cells' means compare). Its member <setting>_seed<s>_mu<m>_a<a> is paired with the
 member seed<s>_mu<m>_a<a> of the first reference folder whose config for it differs only in
 the ``--vary`` keys (members of another settings are named and passed over). Per pair: the deposit
 (H_f/R0, R_f/R0, the loose count, whether it arrested), the cost (steps and particle-steps of
@@ -19,6 +21,9 @@ settled aspect ratio).
     python studies/paired_sweeps.py --study sweep_runs/zenit2005_short_settings/members
         --reference sweep_runs/zenit2005/members --vary contact.stiffness run.dt_fraction
         --out docs/reproduction/short_settings
+    python studies/paired_sweeps.py --study sweep_runs/zenit2005_fast_cut/members
+        --reference sweep_runs/zenit2005_fast/members --vary prepare.cut_from
+        --out docs/preparation/cut --structure
 
 (The fast sweep's members for a >= 2, the paper-settings sweep's for a <= 1.5: the paper's
 t_c/30, which sweep_fast_preparation.toml keeps there.)
@@ -53,7 +58,9 @@ from granucol.io.runfile import RunFile  # noqa: E402
 
 STRUCTURE = ("aspect_ratio", "packing_fraction", "contacts_per_disk", "wall_share_0.1")
 DEPOSIT = ("final_height", "final_spread")
-MEMBER = re.compile(r"^(?P<setting>.+)_(?P<ref>seed\d+_mu[\d.]+_a[\d.]+)$")
+# a member's name: <setting>_seed<s>_mu<m>_a<a>, or seed<s>_mu<m>_a<a> in a study that sets its
+# one setting for every member (sweep_fast_cut.toml): its setting is then the study's name
+MEMBER = re.compile(r"^(?:(?P<setting>.+)_)?(?P<ref>seed\d+_mu[\d.]+_a[\d.]+)$")
 
 
 def measure(members: Path, name: str, structure: bool) -> dict:
@@ -112,7 +119,7 @@ def pairs(study: Path, references: list, structure: bool, vary: tuple) -> list:
             continue
         new, ref = measure(study, report.stem, structure), measure(reference, m["ref"], structure)
         seed, mu, a = re.match(r"seed(\d+)_mu([\d.]+)_a([\d.]+)", m["ref"]).groups()
-        row = {"setting": m["setting"], "member": m["ref"], "seed": int(seed), "friction": float(mu),
+        row = {"setting": m["setting"] or study.resolve().parent.name, "member": m["ref"], "seed": int(seed), "friction": float(mu),
                "aspect_ratio_target": float(a), "n_particles": ref["n_particles"]}
         for k in ref:
             if k != "n_particles":

@@ -198,6 +198,7 @@ class Prepare:
     check_interval: float = _key(1.0, "t*", "how often the rest criterion is tested", _positive)
     output_interval: float = _key(5.0, "t*", "trajectory frame interval during settling", _positive)
     placement_pitch: float = _key(1.15, "d_max", "pitch of the grid of cells, one random disk per cell, used for placement", lambda v: None if v >= 1.0 else "must be >= 1")
+    cut_from: Optional[str] = _key(None, "path", "instead of placing disks: a prepared run file of a taller column with this config's physics (relative to the config file); the column is its column.n_particles lowest disks, contacts kept, settled again between the walls until at rest (docs/preparation.md)")
 
 
 @dataclass(frozen=True)
@@ -440,6 +441,10 @@ def _cross_checks(cfg: Config) -> list:
         errors.append(f"column.packing_file = {col.packing_file!r}: set column.packing = \"file\" to start "
                       f"from it (column.packing is {col.packing!r})")
     errors += _pour_checks(cfg)
+    if cfg.prepare.cut_from is not None and (col.packing != "random" or cfg.floor.kind != "flat"):
+        errors.append(f"prepare.cut_from = {cfg.prepare.cut_from!r}: a cut column is the default packing "
+                      f"(column.packing = \"random\") on the flat floor (column.packing is {col.packing!r}, "
+                      f"floor.kind {cfg.floor.kind!r})")
     try:
         if col.packing in ("file", "pour"):   # the file's column, or a heap: no column geometry
             raise _NoGeometry
@@ -478,7 +483,7 @@ def _cross_checks(cfg: Config) -> list:
                           f"{limit:.3g} of {cfg.run.integrator} for these springs (restitution "
                           f"{prm.restitution:.3g}); use run.dt_fraction <= {limit:.3g}, "
                           f"and <= {ACCURATE_DT_FRACTION:g} for accurate deposits (README, 'Speed and accuracy')")
-    if not errors and col.packing not in ("file", "pour"):
+    if not errors and col.packing not in ("file", "pour") and cfg.prepare.cut_from is None:
         errors += _placement_errors(cfg, n, r0)
     return errors
 

@@ -101,6 +101,72 @@ def packing_path(cfg) -> Path:
     return p if p.is_absolute() else Path(os.path.normpath(cfg.base_dir / p))
 
 
+# what a cut column (prepare.cut_from) may set otherwise than the column it is cut from: its
+# size, its tracer bands, how it settles again, and the seed (which a cut does not use)
+CUT_FREE = ("column.aspect_ratio", "column.n_particles", "column.stripes", "prepare.", "run.seed")
+
+
+def cut_path(cfg) -> Path:
+    p = Path(cfg.prepare.cut_from)
+    return p if p.is_absolute() else Path(os.path.normpath(cfg.base_dir / p))
+
+
+def cut_column(cfg, n: int, half_width: float):
+    """The start of a preparation with prepare.cut_from: the ``n`` lowest disks (by centre
+    height) of the prepared column in that file, in its id order, with their velocities,
+    spins, losses and wall history, and the contact history of the pairs both keep; walls on,
+    step 0, the lists to be built where the disks are. A disk's settling in the taller column
+    depends on its own height (its fall from the placement grid), so the lower part of a
+    settled column is, to first order, a shorter one settled; what differs is the weight the
+    removed part put on it, which the settling that follows relaxes. Returns (State, the
+    file's path, its sha256). Refused (GranucolError, one line): a missing or unfinished file,
+    other physics than this config's (config_differences beyond CUT_FREE), a column narrower
+    or shorter than needed."""
+    from granucol.core.config import config_differences
+    from granucol.core.simulation import State
+    from granucol.io.runfile import RunFile, kind_of
+    path = cut_path(cfg)
+    where = f"{cfg.source}: prepare.cut_from = {cfg.prepare.cut_from!r}" if cfg.source \
+        else f"prepare.cut_from = {cfg.prepare.cut_from!r}"
+    if not path.is_file():
+        raise GranucolError(f"{where}: {path} not found; prepare that column first ('granucol prepare "
+                            f"<its config>')")
+    if kind_of(path) != "granucol":
+        raise GranucolError(f"{where}: {path} is not a granucol run file (or a damaged one); give a "
+                            f"prepared column ('granucol prepare' writes <stem>_prepared.h5)")
+    with RunFile(path) as pf:
+        if pf.stage != "prepared":
+            raise GranucolError(f"{where}: {path} is a '{pf.stage}' run file, not a prepared column "
+                                f"('granucol prepare' writes <stem>_prepared.h5)")
+        made, src, prm = pf.config(), pf.state(), pf.parameters
+    differ = config_differences(made, cfg, "physics", ignore=CUT_FREE)
+    if differ:
+        shown = ", ".join(differ[:4]) + (", ..." if len(differ) > 4 else "")
+        raise GranucolError(f"{where}: {path} was prepared with other settings ({shown}); a cut keeps "
+                            f"its contacts, so the column must have been settled with this config's physics")
+    if abs(float(prm["half_width"]) - half_width) > 1e-9 * max(half_width, 1.0):
+        raise GranucolError(f"{where}: {path} is {2 * float(prm['half_width']):.4g} d wide, this column "
+                            f"{2 * half_width:.4g} d")
+    if src.n < n:
+        raise GranucolError(f"{where}: {path} holds {src.n} disks, fewer than the {n} this column needs; "
+                            f"cut from a taller column")
+    keep = np.sort(np.argsort(src.pos[:, 1], kind="stable")[:n])   # source ids, in their order
+    new_id = np.full(src.n, -1, np.int64)
+    new_id[keep] = np.arange(n)
+    a, b = np.divmod(np.asarray(src.contact_keys, np.int64), src.n)
+    both = (new_id[a] >= 0) & (new_id[b] >= 0)
+    keys = new_id[a[both]] * n + new_id[b[both]]      # id order is kept: a < b stays so
+    by_key = np.argsort(keys, kind="stable")
+    state = State(**{name: np.ascontiguousarray(getattr(src, name)[keep]) for name in
+                     ("pos", "vel", "omega", "radius", "mass", "stripe", "force", "torque", "elastic")},
+                  contact_keys=keys[by_key],
+                  contact_history={c: v[both][by_key] for c, v in src.contact_history.items()},
+                  wall_history={c: np.ascontiguousarray(v[keep]) for c, v in src.wall_history.items()},
+                  losses={c: np.ascontiguousarray(v[keep]) for c, v in src.losses.items()},
+                  side_walls=True, half_width=half_width)
+    return state, path, file_sha256(path)
+
+
 def load_packing(cfg) -> Packing:
     """Read and check the packing of a config with column.packing = 'file'."""
     path = packing_path(cfg)

@@ -560,10 +560,16 @@ class _Prepare(_Stage):
             _warn(self.cfg, self.rep)
         self.n, self.r0 = column_geometry(self.cfg)
         self.rng = np.random.default_rng(self.cfg.run.seed)
+        self.cut_path = self.cut_sha256 = None   # prepare.cut_from: the file cut from
 
     def fresh(self, params, resume, overwrite):
         cfg = self.cfg
         self._setup()
+        if cfg.prepare.cut_from is not None:   # the lower part of a taller settled column
+            from granucol.pipeline.packing import cut_column
+            state, self.cut_path, self.cut_sha256 = cut_column(cfg, self.n, self.r0)
+            self.glued_radius = state.glued_radius
+            return state, ResumeState()
         pos, radius = place_disks(self.n, self.r0, cfg.material.size_spread, cfg.prepare.placement_pitch, self.rng)
         state = State.at_rest(pos, radius, half_width=self.r0, side_walls=True)
         if cfg.floor.kind == "glued":   # the same placement, lifted onto the row
@@ -580,10 +586,16 @@ class _Prepare(_Stage):
     def derived(self, params, n):
         d = _derived_parameters(self.cfg, params, n, self.r0)
         d.update(floor_record(self.cfg, self.glued_radius))
+        if self.cut_path is not None:
+            d.update(cut_from=str(self.cut_path), cut_from_sha256=self.cut_sha256)
         return d
 
     def opening(self, params, n):
         cfg = self.cfg
+        if self.cut_path is not None:
+            return (f"{n} disks between walls at x = +/-{self.r0:.2f} d: the lowest of the column in "
+                    f"{self.cut_path}; dt = {params.dt:.3g} t* (t_c/{1 / cfg.run.dt_fraction:.0f}); "
+                    f"settling again (at most t* = {cfg.prepare.max_time:g})")
         on = "" if cfg.floor.kind != "glued" else (
             f" on a glued floor of {self.glued_radius.size} fixed disks (d_g = {cfg.floor.diameter:g} d, "
             f"pitch {cfg.floor.spacing:g} d, to x = +/-{float(np.max(np.abs(self._row_x()))):.1f} d)")
