@@ -96,9 +96,20 @@ def _show(v):
     return "default" if v is None else repr(v)
 
 
-def packing_path(cfg) -> Path:
-    p = Path(cfg.column.packing_file)   # normalised: a sweep's member folder may not exist yet
+def _config_path(cfg, value: str) -> Path:
+    """A path a config gives, relative to the config file (normalised: a sweep's member folder
+    may not exist yet)."""
+    p = Path(value)
     return p if p.is_absolute() else Path(os.path.normpath(cfg.base_dir / p))
+
+
+def _where(cfg, key: str, value) -> str:
+    """The start of a refusal naming the config and the key that gave the file."""
+    return f"{cfg.source}: {key} = {value!r}" if cfg.source else f"{key} = {value!r}"
+
+
+def packing_path(cfg) -> Path:
+    return _config_path(cfg, cfg.column.packing_file)
 
 
 # what a cut column (prepare.cut_from) may set otherwise than the column it is cut from: its
@@ -107,8 +118,7 @@ CUT_FREE = ("column.aspect_ratio", "column.n_particles", "column.stripes", "prep
 
 
 def cut_path(cfg) -> Path:
-    p = Path(cfg.prepare.cut_from)
-    return p if p.is_absolute() else Path(os.path.normpath(cfg.base_dir / p))
+    return _config_path(cfg, cfg.prepare.cut_from)
 
 
 def cut_column(cfg, n: int, half_width: float):
@@ -125,9 +135,7 @@ def cut_column(cfg, n: int, half_width: float):
     from granucol.core.config import config_differences
     from granucol.core.simulation import State
     from granucol.io.runfile import RunFile, kind_of
-    path = cut_path(cfg)
-    where = f"{cfg.source}: prepare.cut_from = {cfg.prepare.cut_from!r}" if cfg.source \
-        else f"prepare.cut_from = {cfg.prepare.cut_from!r}"
+    path, where = cut_path(cfg), _where(cfg, "prepare.cut_from", cfg.prepare.cut_from)
     if not path.is_file():
         raise GranucolError(f"{where}: {path} not found; prepare that column first ('granucol prepare "
                             f"<its config>')")
@@ -169,9 +177,7 @@ def cut_column(cfg, n: int, half_width: float):
 
 def load_packing(cfg) -> Packing:
     """Read and check the packing of a config with column.packing = 'file'."""
-    path = packing_path(cfg)
-    where = f"{cfg.source}: column.packing_file = {cfg.column.packing_file!r}" if cfg.source \
-        else f"column.packing_file = {cfg.column.packing_file!r}"
+    path, where = packing_path(cfg), _where(cfg, "column.packing_file", cfg.column.packing_file)
     if not path.exists():
         raise GranucolError(f"{where}: {path} not found (make one with 'granucol prepare <config>' "
                             f"or 'granucol export run.h5 --lammps-dump FILE')")
