@@ -47,7 +47,10 @@ def bin_disks(pos, cell_size, max_cells):
             break
         cell_size *= 1.5
     cell_of = np.empty(n, np.int64)
-    _cell_index(pos, x0, y0, cell_size, nx, ny, cell_of)
+    for i in range(n):
+        cx = min(int((pos[i, 0] - x0) / cell_size), nx - 1)
+        cy = min(int((pos[i, 1] - y0) / cell_size), ny - 1)
+        cell_of[i] = cy * nx + cx
     counts = np.zeros(nx * ny + 1, np.int64)
     for i in range(n):
         counts[cell_of[i] + 1] += 1
@@ -59,14 +62,6 @@ def bin_disks(pos, cell_size, max_cells):
         cell_disks[fill[c]] = i
         fill[c] += 1
     return cell_start, cell_disks, cell_of, x0, y0, nx, ny, cell_size
-
-
-@njit(cache=True, parallel=True)
-def _cell_index(pos, x0, y0, cell_size, nx, ny, out):
-    for i in prange(pos.shape[0]):
-        cx = min(int((pos[i, 0] - x0) / cell_size), nx - 1)
-        cy = min(int((pos[i, 1] - y0) / cell_size), ny - 1)
-        out[i] = cy * nx + cx
 
 
 _LOW = np.int64(0xFFFFFFFF)   # a partner key's slot bits (key = id << 32 | slot)
