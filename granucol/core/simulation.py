@@ -275,7 +275,6 @@ class Simulation:
         h_open, h_close = KICKS[params.integrator]
         self.prm = self.model.pack(params, h_open, h_close)
         self._lists = None
-        self._reach_cache = None
         self.loss_roles = self.model.loss_roles   # the State's losses of diss_n, diss_t, diss_r
         state.adopt(self.model.history_columns, self.loss_roles)
         self._pull()

@@ -871,7 +871,7 @@ def analyse(rows: list, measures: str = None, by=()) -> dict:
             arrested = [r for r in every if r["arrested"]]
             held = [r for r in every if not r["arrested"] and _positive(r[keys["height"]])
                     and r[keys["runout"]] is not None and r[keys["runout"]] >= 0]
-            sel = arrested + held
+            sel, held_names = arrested + held, {r["name"] for r in held}
             a = [r[keys["a"]] for r in sel]
             n_a = len({round(x, 9) for x in a})
             targets = _targets(every, keys["a"])
@@ -879,7 +879,7 @@ def analyse(rows: list, measures: str = None, by=()) -> dict:
                      "arrested": len(arrested), "aspect_ratios": n_a, "caveat": None,
                      "not_arrested": [r["name"] for r in every if not r["arrested"]],
                      "held": [r["name"] for r in held],
-                     "left_out": [r["name"] for r in every if not r["arrested"] and r not in held]}
+                     "left_out": [r["name"] for r in every if not r["arrested"] and r["name"] not in held_names]}
             if targets < MIN_ASPECT_RATIOS:
                 entry.update(a_fit=False, no_fit=(
                     f"{entry['label']}: the members were built at {targets} aspect ratio"
