@@ -9,7 +9,7 @@ deviation is pooled over all aspect ratios of the friction (relative deviations 
 a's mean; a few seeds per a give no usable deviation on their own). Markdown, for
 docs/reproduction.md.
 
-    python studies/compare_sweeps.py docs/reproduction/results.csv docs/reproduction/restitution/results.csv
+    python studies/compare_sweeps.py docs/reproduction/before_flank/results.csv docs/reproduction/restitution/results.csv
 """
 from __future__ import annotations
 

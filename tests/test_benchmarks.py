@@ -93,7 +93,7 @@ def test_rolling_cost_settings(tmp_path):
 
 def test_studies_on_the_committed_tables():
     rep = ROOT / "docs" / "reproduction"
-    assert "|" in run(ROOT / "studies" / "compare_sweeps.py", rep / "results.csv",
+    assert "|" in run(ROOT / "studies" / "compare_sweeps.py", rep / "before_flank" / "results.csv",
                       rep / "restitution" / "results.csv")
     assert run(ROOT / "studies" / "sweep_time_budget.py", rep / "fast" / "results.csv").strip()
     assert run(ROOT / "studies" / "rolling_predictions.py").strip()

@@ -1,5 +1,6 @@
 """A committed sweep table is what its sweep file gives: members rerun from their configs
-reproduce their rows bit for bit (slow tier: about a minute; CI runs it).
+reproduce their rows bit for bit (slow tier: about a minute and a half; CI runs it): two
+members of the fast sweep and one of the paper's settings.
 
 Each case reruns one member (prepare and collapse, one thread, in a process of its own as the
 sweep runs it) into a scratch folder and compares every column of its row that the run
@@ -18,6 +19,7 @@ REPO = Path(__file__).resolve().parent.parent
 CASES = [   # (sweep file, its committed table, member): one of each settings class
     ("configs/zenit2005/sweep_fast.toml", "docs/reproduction/fast/results.csv", "seed1_mu0.3_a2"),
     ("configs/zenit2005/sweep_fast.toml", "docs/reproduction/fast/results.csv", "seed3_mu0.3_a0.6"),
+    ("configs/zenit2005/sweep.toml", "docs/reproduction/results.csv", "seed2_mu0.57_a0.2"),
 ]
 CLOCK_COLUMNS = ("wall_seconds", "prepare_wall_seconds")   # and every timing_* column
 
