@@ -105,7 +105,7 @@ def test_studies_on_the_committed_tables():
 
 @pytest.mark.parametrize("tool", ["contact_study", "cross_check_hooke", "heap_table",
                                   "height_exponents", "measure_sensitivity", "paired_bias",
-                                  "skin_cost", "speed_accuracy", "stability_limits"])
+                                  "seed_means", "skin_cost", "speed_accuracy", "stability_limits"])
 def test_study_tool_starts(tool):
     assert "usage" in run(ROOT / "studies" / f"{tool}.py", "--help")
 
