@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A sweep's deposits per (μ, a) as a Markdown table, for docs/reproduction.md: the seed mean
 ± standard deviation of H_f/R0 and of (R_f − R0)/R0 over the members the sweep's height fit
-takes (granucol.study.sweep.analyse: the arrested ones and those held to run.max_time with a
+takes (granucol.study.sweep.analyse and held_rows: the arrested ones and those held to run.max_time with a
 resting deposit that covers the column's base), and how many of each kind there are: arrested
 / held / out (the members that enter no fit).
 
@@ -38,8 +38,7 @@ def table(doc: dict, measures: str = None) -> str:
     rows = doc["rows"]
     measures = measures or sweep.measures_of(rows)
     keys = sweep.MEASURES[measures]
-    fits = sweep.analyse(rows, measures)
-    held = {n for f in fits.values() for n in f["held"]}
+    held = {r["name"] for r in sweep.held_rows(rows, keys)}
     mus = sorted({r["friction"] for r in rows})
     head = "| a (target) | N | " + " | ".join(
         f"μ = {mu:g}: arrested / held / out | H_f/R0 | (R_f − R0)/R0" for mu in mus) + " |"

@@ -841,6 +841,14 @@ def _positive(v) -> bool:
     return v is not None and v == v and v > 0
 
 
+def held_rows(rows: list, keys: dict) -> list:
+    """The rows of ``rows`` held to run.max_time without arresting whose resting deposit has a
+    centre (a positive height) and covers the column's base (a runout >= 0); ``keys``: a value
+    of MEASURES. analyse() fits their heights with the arrested members'."""
+    return [r for r in rows if not r["arrested"] and _positive(r[keys["height"]])
+            and r[keys["runout"]] is not None and r[keys["runout"]] >= 0]
+
+
 def analyse(rows: list, measures: str = None, by=()) -> dict:
     """Per friction and per setting of the keys ``by`` (the varied keys but a and the seed):
     the piecewise fit of H_f/R0 (a_crit, b, bootstrap), the direct flat-top criterion, and a
@@ -869,8 +877,7 @@ def analyse(rows: list, measures: str = None, by=()) -> dict:
             values = {"material.friction": mu, **values}
             key = _fmt(mu) if not by else member_name(values)
             arrested = [r for r in every if r["arrested"]]
-            held = [r for r in every if not r["arrested"] and _positive(r[keys["height"]])
-                    and r[keys["runout"]] is not None and r[keys["runout"]] >= 0]
+            held = held_rows(every, keys)
             sel, held_names = arrested + held, {r["name"] for r in held}
             a = [r[keys["a"]] for r in sel]
             n_a = len({round(x, 9) for x in a})
