@@ -17,7 +17,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 CASES = [   # (sweep file, its committed table, member): one of each settings class
-    ("configs/zenit2005/sweep_fast.toml", "docs/reproduction/fast/results.csv", "seed1_mu0.3_a2"),
+    ("configs/zenit2005/sweep_fast.toml", "docs/reproduction/fast/results.csv", "seed1_mu0.3_a3"),
     ("configs/zenit2005/sweep_fast.toml", "docs/reproduction/fast/results.csv", "seed3_mu0.3_a0.6"),
     ("configs/zenit2005/sweep.toml", "docs/reproduction/results.csv", "seed2_mu0.57_a0.2"),
 ]

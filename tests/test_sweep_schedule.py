@@ -42,8 +42,13 @@ def test_a_member_that_ran_with_another_config_is_refused(tmp_path):
     sweep.write_members(sw)
     sw.members[0].run.write_bytes(b"")   # as if it had run
     p.write_text(p.read_text().replace('[axes]', '[set]\n"run.max_time" = 30.0\n\n[axes]'))
+    changed = sweep.load_sweep(p)
     with pytest.raises(GranucolError, match=r"1 member\(s\) ran with another config.*a0.5"):
-        sweep.write_members(sweep.load_sweep(p))
+        sweep.write_members(changed)
+    # nor listed as finished, nor taken into a table (--list, --results-only)
+    assert changed.members[0].trouble() == sweep.STALE and not changed.members[0].finished()
+    rows, missing = sweep.collect(changed)
+    assert rows == [] and {"name": "a0.5", "why": sweep.STALE} in missing
 
 
 def test_time_left_weighs_members_by_their_steps(tmp_path, monkeypatch):

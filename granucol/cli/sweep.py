@@ -29,6 +29,7 @@ def _sweep(args):
             trouble = m.trouble()
             state = ("finished" if trouble is None else "failed" if m.failed_path.exists()
                      else "to run" if trouble in sweep.TO_RUN
+                     else trouble if trouble == sweep.STALE
                      else f"damaged, runs again: {trouble}")
             print(f"{m.name}\t{state}\t{m.toml}")
         return 0

@@ -123,15 +123,25 @@ def _series(group, name, shape, dtype=float, unit=None):
 
 
 FRAME_BLOCK = 64   # frames the series grow by at once (trimmed to the frames written on close)
+# A writer holds up to HELD_FRAMES frames (HELD_BYTES of them at most) in memory and writes
+# them out together: each write of a series costs h5py about 0.15 ms whatever its size, and a
+# frame touches 3 series per energy and per disk array (about 5 ms a frame at N = 9621, one
+# at a time). The held frames go to the file at a flush, a checkpoint and the end, so a
+# checkpoint and a finished file hold every frame; only a killed run's .partial file lacks
+# the frames since the last write.
+HELD_FRAMES = 16
+HELD_BYTES = 32e6
 
 
-def _append(datasets, n, step, time, value):
-    """Frame n of a series: its (step, time, value) datasets, opened once (RunWriter._bind:
-    a lookup by name costs more than the write), grown FRAME_BLOCK frames at a time."""
-    for ds, v in zip(datasets, (step, time, value)):
-        if ds.shape[0] <= n:
-            ds.resize(n + FRAME_BLOCK, axis=0)
-        ds[n] = v
+def _append(datasets, n, steps, times, values):
+    """Frames n .. n + k - 1 of a series at once: its (step, time, value) datasets, opened
+    once (RunWriter._bind: a lookup by name costs more than the write), grown FRAME_BLOCK
+    frames at a time; steps, times: [k]; values: [k, ...]."""
+    end = n + len(steps)
+    for ds, v in zip(datasets, (steps, times, values)):
+        if ds.shape[0] < end:
+            ds.resize(end + FRAME_BLOCK, axis=0)
+        ds[n:end] = v
 
 
 def _trim(datasets, n):
@@ -247,31 +257,49 @@ class RunWriter:
         self._frame_series = [tuple(g[k] for k in ("step", "time", "value")) for g in
                               [self.position, self.velocity, self.angular_velocity]
                               + [self.energy[name] for name in names]]
-        self._frames = int(self.position["step"].shape[0])
+        self._frames = int(self.position["step"].shape[0])   # frames in the file
+        self._held = []   # frames not written yet: (step, time, [value of each series])
+        frame_bytes = 8.0 * (5 * self.position["value"].shape[1] + len(self._frame_series))
+        self._hold = int(max(1, min(HELD_FRAMES, HELD_BYTES // frame_bytes)))
 
     @property
     def n_frames(self) -> int:
-        return self._frames
+        return self._frames + len(self._held)
+
+    def _write_held(self):
+        """Write the frames held in memory to the file (one write per dataset)."""
+        if not self._held:
+            return
+        steps = np.array([h[0] for h in self._held], dtype=np.int64)
+        times = np.array([h[1] for h in self._held], dtype=float)
+        for i, datasets in enumerate(self._frame_series):
+            _append(datasets, self._frames, steps, times, np.array([h[2][i] for h in self._held]))
+        self._frames += len(self._held)
+        self._held = []
 
     def _close(self):
-        """Trim the series to the frames written (so that the file on disk holds just those),
-        then close."""
+        """Write the held frames, trim the series to the frames written (so that the file on
+        disk holds just those), then close."""
+        self._write_held()
         for datasets in self._frame_series:
             _trim(datasets, self._frames)
         self.f.close()
 
     @_guarded
     def append_frame(self, state: State, energies: Energies):
-        """One trajectory frame and one row of every energy."""
-        n = self._frames
-        values = ([state.pos, state.vel, state.omega] + [getattr(energies, f) for f in _BASE_FIELDS]
+        """One trajectory frame and one row of every energy: held in memory (copies), and
+        written with the frames held before it once there are ``_hold`` of them (flush)."""
+        values = ([state.pos.copy(), state.vel.copy(), state.omega.copy()]
+                  + [getattr(energies, f) for f in _BASE_FIELDS]
                   + [energies.dissipated[r] for r in self.roles])
-        for datasets, value in zip(self._frame_series, values):
-            _append(datasets, n, state.step, state.time, value)
-        self._frames = n + 1
+        self._held.append((int(state.step), float(state.time), values))
+        if len(self._held) >= self._hold:
+            self.flush()
 
     @_guarded
     def flush(self):
+        """Write the held frames and flush the file."""
+        self._write_held()
         self.f.flush()
 
     @_guarded

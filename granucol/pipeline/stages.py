@@ -773,8 +773,7 @@ class _Run:
         self.writer = self.guard = self.stepper = None
 
     def frame(self):
-        self.writer.append_frame(self.sim.state, self.sim.energies())
-        self.writer.flush()
+        self.writer.append_frame(self.sim.state, self.sim.energies())   # written in blocks
 
     def wall_seconds(self) -> float:
         """Wall seconds of this stage over every process that ran it (resumed runs)."""

@@ -158,9 +158,12 @@ class Member:
     def trouble(self):
         """Why the member is not finished, one line, or None when it is: its run file is
         whole (every checksum read: the test resume makes, runfile.damage) and its report
-        reads as one. "not run yet" when neither file is there."""
+        reads as one. "not run yet" when neither file is there; STALE when it ran with
+        another config than the sweep file gives now (its results are not this sweep's)."""
         if not self.run.exists():
             return "not run yet"
+        if self.stale():
+            return STALE
         why = _run_damage(self.run)
         if why:
             return f"{self.run.name} does not pass its checks ({why})"
@@ -171,8 +174,14 @@ class Member:
     def finished(self) -> bool:
         return self.trouble() is None
 
+    def stale(self) -> bool:
+        """Its run file is there, but its config file (written when it ran) is not the
+        sweep file's now."""
+        return self.run.exists() and self.toml.exists() and self.toml.read_text() != self.text
+
 
 TO_RUN = ("not run yet", "no report yet")   # Member.trouble of a member that has not finished
+STALE = "ran with another config than the sweep file gives now (remove its files to run it again)"
 _WHOLE = set()   # (path, size, mtime) of run files that passed their checks in this process
 
 
@@ -599,8 +608,7 @@ def write_members(sw: Sweep):
     with another config is refused (GranucolError naming them): its results would not be
     this sweep's."""
     sw.members_dir.mkdir(parents=True, exist_ok=True)
-    stale = [m.name for m in sw.members
-             if m.toml.exists() and m.toml.read_text() != m.text and m.run.exists()]
+    stale = [m.name for m in sw.members if m.stale()]
     if stale:
         raise GranucolError(f"{sw.source}: {len(stale)} member(s) ran with another config than the sweep "
                             f"file gives now ({', '.join(stale[:4])}{', ...' if len(stale) > 4 else ''}); "
