@@ -124,9 +124,9 @@ def _series(group, name, shape, dtype=float, unit=None):
 
 FRAME_BLOCK = 64   # frames the series grow by at once (trimmed to the frames written on close)
 # A writer holds up to HELD_FRAMES frames (HELD_BYTES of them at most) in memory and writes
-# them out together: each write of a series costs h5py about 0.15 ms whatever its size, and a
-# frame touches 3 series per energy and per disk array (about 5 ms a frame at N = 9621, one
-# at a time). The held frames go to the file at a flush, a checkpoint and the end, so a
+# them out together: each write of a dataset costs h5py about 0.15 ms whatever its size, and a
+# frame touches 3 datasets (step, time, value) per energy and per disk array (about 5 ms a
+# frame at N = 9621, one at a time). The held frames go to the file at a flush, a checkpoint and the end, so a
 # checkpoint and a finished file hold every frame; only a killed run's .partial file lacks
 # the frames since the last write.
 HELD_FRAMES = 16
@@ -259,7 +259,7 @@ class RunWriter:
                               + [self.energy[name] for name in names]]
         self._frames = int(self.position["step"].shape[0])   # frames in the file
         self._held = []   # frames not written yet: (step, time, [value of each series])
-        frame_bytes = 8.0 * (5 * self.position["value"].shape[1] + len(self._frame_series))
+        frame_bytes = sum(8.0 * max(1, int(np.prod(value.shape[1:]))) for _, _, value in self._frame_series)
         self._hold = int(max(1, min(HELD_FRAMES, HELD_BYTES // frame_bytes)))
 
     @property
